@@ -1,0 +1,184 @@
+"""Robot builders: the lecture's two-link arm and Denavit-Hartenberg tables.
+
+Both accept SymPy expressions for parameters (see :mod:`nedyn.symbolic`); numbers give a
+numeric robot ready for the kernels.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import ModelError
+from .model import Body, Frame, Robot
+from .spatial import homogeneous, is_symbolic, rot_x, rot_z
+
+
+def planar_2r(m1=1.0, m2=1.0, l1=1.0, l2=1.0, lc1=None, lc2=None, I1=None, I2=None, g=9.81, symbolic=False):
+    """The lecture's two-link planar arm (NPTEL lecture 39, after Asada ch. 7).
+
+    Motion in the x-y plane, z out of the plane, gravity along -y; theta1 is measured from
+    the x axis, theta2 relative to link 1.  Each link is a bar along its frame's x axis.
+
+    Parameters
+    ----------
+    m1, m2 : float
+        Link masses (kg).
+    l1, l2 : float
+        Link lengths (m).
+    lc1, lc2 : float, optional
+        Distance from joint i to link i's centre of mass (m); default: half the length.
+    I1, I2 : float, optional
+        Moment of inertia about the centre of mass, about z (kg m^2); default: m l^2 / 12,
+        the slender bar.  The bar's inertia about its own axis is zero, as the lecture assumes.
+    g : float
+        Gravity (m/s^2), acting along -y.
+    symbolic : bool
+        True: every parameter is a SymPy symbol named ``m1 m2 l1 l2 lc1 lc2 I1 I2 g``
+        (numeric arguments are ignored).
+
+    Returns
+    -------
+    Robot
+        Joint frames at the joints; frame ``tool`` at the tip of link 2.
+    """
+    if symbolic:
+        import sympy
+
+        m1, m2, l1, l2, lc1, lc2, I1, I2, g = sympy.symbols("m1 m2 l1 l2 lc1 lc2 I1 I2 g", positive=True)
+    lc1 = l1 / 2 if lc1 is None else lc1
+    lc2 = l2 / 2 if lc2 is None else lc2
+    I1 = m1 * l1 ** 2 / 12 if I1 is None else I1
+    I2 = m2 * l2 ** 2 / 12 if I2 is None else I2
+    dtype = object if is_symbolic([m1, m2, l1, l2, lc1, lc2, I1, I2, g]) else float
+
+    def bar(inertia_z):
+        out = np.zeros((3, 3), dtype=dtype)
+        out[:] = 0
+        out[1, 1] = inertia_z
+        out[2, 2] = inertia_z
+        return out
+
+    zero = np.zeros(3, dtype=dtype)
+    bodies = (
+        Body(name="link1", joint="joint1", parent=-1, axis=(0, 0, 1), translation=zero.copy(),
+             mass=m1, com=np.array([lc1, 0, 0], dtype=dtype), inertia=bar(I1)),
+        Body(name="link2", joint="joint2", parent=0, axis=(0, 0, 1), translation=np.array([l1, 0, 0], dtype=dtype),
+             mass=m2, com=np.array([lc2, 0, 0], dtype=dtype), inertia=bar(I2)),
+    )
+    tool = Frame("tool", 1, homogeneous(np.eye(3), np.array([l2, 0, 0], dtype=dtype)))
+    return Robot(bodies=bodies, gravity=np.array([0, -g, 0], dtype=dtype), name="planar_2r", frames=(tool,))
+
+
+@dataclass(frozen=True)
+class DHLink:
+    """One row of a Denavit-Hartenberg table, with the link's inertial parameters.
+
+    Parameters
+    ----------
+    a, alpha, d : float
+        Link length (m), twist (rad), offset (m).  In the modified convention ``a`` and
+        ``alpha`` are Craig's a_{i-1}, alpha_{i-1} (as Corke's RevoluteMDH stores them).
+    offset : float
+        Added to the joint variable: theta = q + offset (revolute) or d = q + offset (prismatic).
+    kind : {"revolute", "prismatic"}
+    theta : float
+        The fixed joint angle of a prismatic joint (rad).
+    mass : float
+        kg.
+    com : (3,)
+        Centre of mass in this link's DH frame (m), as Corke's ``r``.
+    inertia : (3, 3)
+        Inertia about the centre of mass, in the link's DH frame axes (kg m^2).
+    qlim : (2,), optional
+        Joint limits.
+    viscous, coulomb, armature : float
+        Joint friction and reflected rotor inertia (see :class:`nedyn.Body`).
+    name : str, optional
+        Joint name (default ``joint<i>``).
+    """
+
+    a: float = 0.0
+    alpha: float = 0.0
+    d: float = 0.0
+    offset: float = 0.0
+    kind: str = "revolute"
+    mass: float = 0.0
+    com: tuple = (0.0, 0.0, 0.0)
+    inertia: tuple = field(default_factory=lambda: np.zeros((3, 3)))
+    theta: float = 0.0
+    qlim: tuple = None
+    viscous: float = 0.0
+    coulomb: float = 0.0
+    armature: float = 0.0
+    name: str = None
+
+
+def _translate(x=0, y=0, z=0):
+    return homogeneous(np.eye(3), np.array([x, y, z], dtype=object if is_symbolic([x, y, z]) else float))
+
+
+def _rot(fn, angle):
+    return homogeneous(fn(angle), np.zeros(3))
+
+
+def from_dh(links, convention="standard", gravity=(0.0, 0.0, -9.81), name="dh_robot", tool=None):
+    """A serial robot from a Denavit-Hartenberg table.
+
+    Standard DH (Corke, Spong): A_i = Rz(theta_i) Tz(d_i) Tx(a_i) Rx(alpha_i); joint i turns
+    about z_{i-1}.  Body i's frame is placed where joint i acts (frame i-1 turned by the joint
+    variable), so that the reaction wrench of joint i is about a point on its axis; link i's
+    ``com`` and ``inertia``, given in DH frame i, are carried into it.
+    Modified DH (Craig): A_i = Rx(alpha_{i-1}) Tx(a_{i-1}) Rz(theta_i) Tz(d_i); body i's frame
+    is DH frame i itself.
+
+    Parameters
+    ----------
+    links : sequence of DHLink
+    convention : {"standard", "modified"}
+    gravity : (3,)
+        Gravity in base coordinates (m/s^2).
+    tool : (4, 4), optional
+        Tool pose in the last DH frame; the frame ``tool`` is the last DH frame composed with it.
+
+    Returns
+    -------
+    Robot
+    """
+    if convention not in ("standard", "modified"):
+        raise ModelError(f"convention: expected 'standard' or 'modified', got {convention!r}")
+    links = list(links)
+    if not links:
+        raise ModelError("links: a DH table needs at least one link")
+    bodies = []
+    after_previous = np.eye(4)           # DH frame i-1 in body i-1's frame (standard convention)
+    for i, link in enumerate(links):
+        if not isinstance(link, DHLink):
+            raise ModelError(f"links[{i}]: expected nedyn.DHLink, got {type(link).__name__}")
+        if link.kind not in ("revolute", "prismatic"):
+            raise ModelError(f"links[{i}]: unknown joint kind {link.kind!r} (expected 'revolute' or 'prismatic')")
+        revolute = link.kind == "revolute"
+        # The part of A_i that commutes with the joint motion goes before the joint.
+        along_joint = _rot(rot_z, link.offset) if revolute else _rot(rot_z, link.theta) @ _translate(z=link.d + link.offset)
+        if convention == "standard":
+            before = after_previous @ along_joint
+            after = (_translate(z=link.d) if revolute else np.eye(4)) @ _translate(x=link.a) @ _rot(rot_x, link.alpha)
+        else:
+            before = _rot(rot_x, link.alpha) @ _translate(x=link.a) @ along_joint
+            before = before @ _translate(z=link.d) if revolute else before
+            after = np.eye(4)
+        # com and inertia are given in DH frame i = body frame composed with ``after``
+        rot_after, pos_after = after[:3, :3], after[:3, 3]
+        com = rot_after @ np.asarray(link.com) + pos_after
+        inertia = rot_after @ np.asarray(link.inertia) @ rot_after.T
+        lower, upper = (-np.inf, np.inf) if link.qlim is None else link.qlim
+        bodies.append(Body(
+            name=f"link{i + 1}", joint=link.name or f"joint{i + 1}", parent=i - 1, joint_type=link.kind,
+            axis=(0, 0, 1), rotation=before[:3, :3], translation=before[:3, 3], mass=link.mass, com=com,
+            inertia=inertia, lower=lower, upper=upper, viscous=link.viscous, coulomb=link.coulomb,
+            armature=link.armature))
+        after_previous = after
+    tool_pose = after_previous if tool is None else after_previous @ np.asarray(tool)
+    frames = (Frame("tool", len(bodies) - 1, tool_pose),)
+    return Robot(bodies=tuple(bodies), gravity=gravity, name=name, frames=frames)

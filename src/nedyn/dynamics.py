@@ -1,0 +1,219 @@
+"""Inverse dynamics, joint reaction loads and link kinematics: the public wrappers around the RNE kernels.
+
+Each wrapper checks and broadcasts its inputs, calls the compiled kernel (single sample or
+batched), and shapes the result.  The recursion itself is in :mod:`nedyn.kernels.rne`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .inputs import as_joint_array, broadcast_batch, fast_vector, raise_nonfinite
+from .kernels import rne as _k
+
+_NO_FEXT = np.zeros((0, 6))
+_NO_LOADS = np.zeros((0, 6))
+_STATE_NAMES = ("q", "qd", "qdd", "f_ext")
+_FRAMES = ("world", "local")
+
+
+def _check_frame(frame, name="frame"):
+    if frame not in _FRAMES:
+        raise ValueError(f"{name}: expected 'world' or 'local', got {frame!r}")
+
+
+def _run_rne(robot, q, qd, qdd, f_ext, f_ext_frame, loads_frame):
+    """Shared path of inverse_dynamics and joint_loads: returns (tau, loads or None) with batch shape."""
+    model = robot.compiled
+    n = model.n
+    _check_frame(f_ext_frame, "f_ext_frame")
+    opts = (1 if f_ext_frame == "world" else 0) | (2 if loads_frame == "world" else 0)
+    arrays = [as_joint_array(x, nm, n) for x, nm in ((q, "q"), (qd, "qd"), (qdd, "qdd"))]
+    trailing = [(n,)] * 3
+    if f_ext is not None:
+        fe = np.asarray(f_ext, dtype=float)
+        if fe.ndim < 2 or fe.shape[-2:] != (n, 6):
+            raise ValueError(f"f_ext: expected shape (..., {n}, 6) (one wrench [force, moment] per body), got {fe.shape}")
+        arrays.append(fe)
+        trailing.append((n, 6))
+    batch, flat = broadcast_batch(arrays, _STATE_NAMES, trailing)
+    count = flat[0].shape[0]
+    fext = flat[3] if f_ext is not None else np.zeros((0, n, 6))
+    tau = np.empty((count, n))
+    loads = np.empty((count, n, 6)) if loads_frame else np.zeros((0, n, 6))
+    if not batch:
+        status = _k.rne(model.ints, model.floats, model.gravity, flat[0][0], flat[1][0], flat[2][0],
+                        fext[0] if f_ext is not None else _NO_FEXT, opts, tau[0], loads[0] if loads_frame else _NO_LOADS)
+        sample = 0
+    else:
+        status, sample = _k.rne_batch(model.ints, model.floats, model.gravity, flat[0], flat[1], flat[2],
+                                      fext, opts, tau, loads)
+    if status:
+        raise_nonfinite(status, _STATE_NAMES, sample, batch)
+    return tau.reshape(batch + (n,)), (loads.reshape(batch + (n, 6)) if loads_frame else None)
+
+
+def inverse_dynamics(robot, q, qd, qdd, f_ext=None, f_ext_frame="local"):
+    """Joint torques (revolute, N m) and forces (prismatic, N) by recursive Newton-Euler.
+
+    tau = M(q) qdd + C(q, qd) qd + g(q) + friction(qd) + armature * qdd - J^T f_ext
+
+    Parameters
+    ----------
+    robot : nedyn.Robot
+    q, qd, qdd : array_like, shape (n,) or (..., n)
+        Joint positions (rad, m), velocities and accelerations.  Leading shapes broadcast.
+    f_ext : array_like, shape (..., n, 6), optional
+        External wrench that the environment applies to each body: rows ``[fx, fy, fz, mx, my, mz]``
+        (N, N m), the moment about the body frame's origin.  Use :func:`external_wrench`
+        to build one for a single body.
+    f_ext_frame : {"local", "world"}
+        Axes of ``f_ext``: each body's own frame (as Pinocchio's ``fext``) or world axes.
+
+    Returns
+    -------
+    tau : ndarray, shape (..., n)
+    """
+    if f_ext is None:
+        model = robot.compiled
+        n = model.ints.shape[0]
+        a, b, c = fast_vector(q, n), fast_vector(qd, n), fast_vector(qdd, n)
+        if a is not None and b is not None and c is not None:  # the common single call, kept lean
+            tau = np.empty(n)
+            status = _k.rne(model.ints, model.floats, model.gravity, a, b, c, _NO_FEXT, 0, tau, _NO_LOADS)
+            if status:
+                raise_nonfinite(status, _STATE_NAMES)
+            return tau
+    return _run_rne(robot, q, qd, qdd, f_ext, f_ext_frame, None)[0]
+
+
+@dataclass(frozen=True)
+class JointLoads:
+    """Joint torques and the reaction wrench at every joint.
+
+    Attributes
+    ----------
+    tau : ndarray (..., n)
+        Joint torques / forces, as :func:`inverse_dynamics` (friction and armature included).
+    force : ndarray (..., n, 3)
+        f_{i-1,i}: force the parent body exerts on body i through joint i (N).
+    moment : ndarray (..., n, 3)
+        n_{i-1,i}: moment the parent exerts on body i, about the origin of joint i's frame (N m).
+        Friction and armature act inside the joint, so they appear in ``tau`` but not here.
+    frame : {"world", "local"}
+        Axes of ``force`` and ``moment``: base coordinates, or joint i's own frame
+        (then ``(force, moment)`` equals Pinocchio's ``data.f[i]`` after ``rnea``).
+    """
+
+    tau: np.ndarray
+    force: np.ndarray
+    moment: np.ndarray
+    frame: str
+
+    @property
+    def wrench(self) -> np.ndarray:
+        """``(..., n, 6)``: force and moment side by side."""
+        return np.concatenate([self.force, self.moment], axis=-1)
+
+
+def joint_loads(robot, q, qd, qdd, f_ext=None, frame="world", f_ext_frame="local"):
+    """Joint torques and the reaction forces and moments at every joint (recursive Newton-Euler).
+
+    Parameters are those of :func:`inverse_dynamics`; ``frame`` picks the axes of the result
+    ("world": base coordinates; "local": joint i's frame).  Returns a :class:`JointLoads`.
+    For the planar arm in world coordinates the moment is (0, 0, tau_i), as in the lecture.
+    """
+    _check_frame(frame)
+    tau, loads = _run_rne(robot, q, qd, qdd, f_ext, f_ext_frame, frame)
+    return JointLoads(tau=tau, force=loads[..., :3], moment=loads[..., 3:], frame=frame)
+
+
+def external_wrench(robot, force=(0.0, 0.0, 0.0), moment=(0.0, 0.0, 0.0), link=None, point=None):
+    """An ``f_ext`` array (n, 6) holding one wrench on one body, zeros elsewhere.
+
+    ``force`` (N) and ``moment`` (N m) are given in whatever axes the caller will name in
+    ``f_ext_frame``; ``point`` (m, same axes, relative to the body origin) is where the force
+    acts, adding ``point x force`` to the moment.  ``link`` defaults to the last body.
+    """
+    index = robot.n - 1 if link is None else robot.body_index(link)
+    force = np.asarray(force, dtype=float).reshape(3)
+    moment = np.asarray(moment, dtype=float).reshape(3)
+    if point is not None:
+        moment = moment + np.cross(np.asarray(point, dtype=float).reshape(3), force)
+    out = np.zeros((robot.n, 6))
+    out[index] = np.concatenate([force, moment])
+    return out
+
+
+@dataclass(frozen=True)
+class LinkKinematics:
+    """The forward pass of the recursion, per body, without gravity.
+
+    Attributes (all ``(..., n, 3)`` unless stated; axes as ``frame``)
+    ----------
+    rotation : (..., n, 3, 3)  world <- body rotation
+    position : body frame origin in world coordinates (m), always world
+    omega, omega_dot : angular velocity (rad/s) and acceleration (rad/s^2) of body i
+    velocity, acceleration : linear velocity and acceleration of joint i's origin (m/s, m/s^2)
+    com_acceleration : acceleration of body i's centre of mass (m/s^2)
+    """
+
+    rotation: np.ndarray
+    position: np.ndarray
+    omega: np.ndarray
+    omega_dot: np.ndarray
+    velocity: np.ndarray
+    acceleration: np.ndarray
+    com_acceleration: np.ndarray
+    frame: str
+
+
+def link_kinematics(robot, q, qd=None, qdd=None, frame="world"):
+    """Per-body poses, velocities and accelerations from the Newton-Euler forward pass.
+
+    ``qd`` and ``qdd`` default to zero.  Returns a :class:`LinkKinematics`.
+    """
+    _check_frame(frame)
+    model = robot.compiled
+    n = model.n
+    q = as_joint_array(q, "q", n)
+    qd = np.zeros(n) if qd is None else as_joint_array(qd, "qd", n)
+    qdd = np.zeros(n) if qdd is None else as_joint_array(qdd, "qdd", n)
+    batch, (fq, fqd, fqdd) = broadcast_batch([q, qd, qdd], _STATE_NAMES, [(n,)] * 3)
+    out = np.empty((fq.shape[0], n, 27))
+    if _k.kinematics_batch(model.ints, model.floats, fq, fqd, fqdd, out):
+        for arr, name in ((fq, "q"), (fqd, "qd"), (fqdd, "qdd")):
+            if not np.all(np.isfinite(arr)):
+                raise ValueError(f"{name} contains NaN or infinite values")
+    out = out.reshape(batch + (n, 27))
+    rot = out[..., 0:9].reshape(batch + (n, 3, 3))
+
+    def axes(v):
+        return np.einsum("...ij,...j->...i", rot, v) if frame == "world" else v
+
+    return LinkKinematics(rotation=rot, position=out[..., 9:12], omega=axes(out[..., 12:15]),
+                          omega_dot=axes(out[..., 15:18]), velocity=axes(out[..., 18:21]),
+                          acceleration=axes(out[..., 21:24]), com_acceleration=axes(out[..., 24:27]),
+                          frame=frame)
+
+
+def body_poses(robot, q):
+    """World poses of every body frame: ``(..., n, 4, 4)`` homogeneous transforms."""
+    kin = link_kinematics(robot, q, frame="local")
+    out = np.zeros(kin.rotation.shape[:-2] + (4, 4))
+    out[..., :3, :3] = kin.rotation
+    out[..., :3, 3] = kin.position
+    out[..., 3, 3] = 1.0
+    return out
+
+
+def frame_pose(robot, q, frame=None):
+    """World pose ``(..., 4, 4)`` of a named frame (default: ``tool``, else the last body)."""
+    fr = robot.frame(frame)
+    poses = body_poses(robot, q)
+    fixed = np.asarray(fr.transform, dtype=float)
+    if fr.body < 0:
+        return np.broadcast_to(fixed, poses.shape[:-3] + (4, 4)).copy()
+    return poses[..., fr.body, :, :] @ fixed

@@ -1,0 +1,57 @@
+"""Checking and broadcasting of user arrays before they reach compiled code.
+
+The batch rule everywhere: per-joint arrays are ``(n,)`` or ``(..., n)``; their leading
+shapes broadcast against each other; results have the broadcast leading shape.
+Finiteness is checked inside the kernels (a status code comes back) because a numpy
+``isfinite`` call per argument costs about as much as a whole inverse dynamics.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+_F64 = np.dtype(np.float64)
+
+
+def fast_vector(x, n):
+    """Return ``x`` itself when it is already a C-contiguous float64 ``(n,)`` array, else None."""
+    if type(x) is np.ndarray and x.dtype is _F64 and x.ndim == 1 and x.shape[0] == n and x.flags.c_contiguous:
+        return x
+    return None
+
+
+def as_joint_array(x, name, n):
+    """``x`` as a float64 array whose last axis has length ``n``; ValueError naming ``name`` otherwise."""
+    try:
+        arr = np.asarray(x, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name}: expected an array of numbers with shape (..., {n}), got {type(x).__name__}") from exc
+    if arr.ndim == 0 or arr.shape[-1] != n:
+        raise ValueError(f"{name}: expected shape (..., {n}) for a robot with {n} joints, got {arr.shape}")
+    return arr
+
+
+def broadcast_batch(arrays, names, trailing):
+    """Broadcast the leading shapes of ``arrays``; return the batch shape and C-contiguous (N, *trailing_k) views.
+
+    ``trailing[k]`` is the per-sample shape of array k (``(n,)`` for states, ``(n, 6)`` for wrenches).
+    """
+    leads = [a.shape[: a.ndim - len(t)] for a, t in zip(arrays, trailing)]
+    try:
+        batch = np.broadcast_shapes(*leads)
+    except ValueError:
+        desc = ", ".join(f"{nm} {a.shape}" for nm, a in zip(names, arrays))
+        raise ValueError(f"batch shapes do not broadcast: {desc}") from None
+    count = int(np.prod(batch, dtype=np.int64))
+    flat = [np.ascontiguousarray(np.broadcast_to(a, batch + tuple(t)).reshape((count,) + tuple(t)))
+            for a, t in zip(arrays, trailing)]
+    return batch, flat
+
+
+def raise_nonfinite(status, names, sample=None, batch=None):
+    """Turn a kernel status code (1-based index into ``names``) into a ValueError."""
+    name = names[status - 1]
+    where = ""
+    if batch:
+        where = f" (first at batch index {np.unravel_index(sample, batch)})"
+    raise ValueError(f"{name} contains NaN or infinite values{where}")

@@ -1,0 +1,393 @@
+"""The robot model: an immutable kinematic tree of rigid bodies, and its compiled flat arrays.
+
+Conventions
+-----------
+Body ``i`` is joined to its parent ``parent[i]`` (``-1``: the fixed base) by joint ``i``.
+Body ``i``'s frame is joint ``i``'s frame: at ``q = 0`` it sits at ``translation`` with
+orientation ``rotation`` in the parent body's frame; the joint then turns about (revolute)
+or slides along (prismatic) ``axis``, a unit vector in the body's own frame.  This is
+URDF's and Pinocchio's convention.  ``com`` is the centre of mass in the body frame (m),
+``inertia`` the 3x3 inertia about the centre of mass in body-frame axes (kg m^2).
+
+Parents come before children (``parent[i] < i``), so one forward loop over ``i``
+visits every parent before its children, and one backward loop visits children first.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import ModelError
+from .spatial import combine_rigid, is_symbolic
+
+JOINT_TYPES = ("revolute", "prismatic")
+
+# Column layout of the packed float array the kernels read (one row per body).
+ROT, POS, AXIS, MASS, COM, INERTIA, VISCOUS, COULOMB, ARMATURE = (
+    slice(0, 9), slice(9, 12), slice(12, 15), 15, slice(16, 19), slice(19, 28), 28, 29, 30)
+N_FLOAT_COLS = 31
+
+
+def _array(value, shape, what):
+    """Read-only float array of ``shape`` (an object array when it holds SymPy expressions)."""
+    try:
+        arr = np.array(value, dtype=object)
+        if not is_symbolic(arr):
+            arr = np.array(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ModelError(f"{what}: expected numbers, got {value!r}") from exc
+    if arr.shape != shape:
+        raise ModelError(f"{what}: expected shape {shape}, got {arr.shape}")
+    arr.setflags(write=False)
+    return arr
+
+
+def _scalar(value, what):
+    if is_symbolic(value):
+        return value
+    try:
+        return float(value)
+    except (TypeError, ValueError) as exc:
+        raise ModelError(f"{what}: expected a number, got {value!r}") from exc
+
+
+@dataclass(frozen=True, eq=False)
+class Body:
+    """One rigid body and the joint that attaches it to its parent.
+
+    Parameters
+    ----------
+    name : str
+        Body (link) name.
+    joint : str
+        Name of the joint between the parent and this body.
+    parent : int
+        Index of the parent body, ``-1`` for the fixed base.
+    joint_type : {"revolute", "prismatic"}
+    axis : (3,) array
+        Joint axis in this body's frame (normalised when the robot is built).
+    rotation, translation : (3, 3), (3,) arrays
+        Pose of this body's frame in the parent's frame at ``q = 0`` (m).
+    mass : float
+        kg.
+    com : (3,) array
+        Centre of mass in this body's frame (m).
+    inertia : (3, 3) array
+        Inertia about the centre of mass, body-frame axes (kg m^2).
+    lower, upper : float
+        Joint position limits (rad or m); infinite when unknown.
+    velocity_limit, effort_limit : float
+        rad/s or m/s; N m or N.  Infinite when unknown.
+    viscous, coulomb : float
+        Joint friction: tau_f = viscous * qd + coulomb * sign(qd) (N m s/rad, N m).
+    armature : float
+        Rotor inertia reflected to the joint (kg m^2 or kg), added as armature * qdd.
+    """
+
+    name: str
+    joint: str
+    parent: int
+    joint_type: str = "revolute"
+    axis: np.ndarray = field(default_factory=lambda: np.array([0.0, 0.0, 1.0]))
+    rotation: np.ndarray = field(default_factory=lambda: np.eye(3))
+    translation: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    mass: float = 0.0
+    com: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    inertia: np.ndarray = field(default_factory=lambda: np.zeros((3, 3)))
+    lower: float = -np.inf
+    upper: float = np.inf
+    velocity_limit: float = np.inf
+    effort_limit: float = np.inf
+    viscous: float = 0.0
+    coulomb: float = 0.0
+    armature: float = 0.0
+
+    def __post_init__(self):
+        who = f"joint '{self.joint}'"
+        body = f"body '{self.name}'"
+        set_ = functools.partial(object.__setattr__, self)
+        if self.joint_type not in JOINT_TYPES:
+            raise ModelError(f"{who}: unknown joint type {self.joint_type!r} (expected one of {JOINT_TYPES})")
+        set_("parent", int(self.parent))
+        axis = _array(self.axis, (3,), f"{who}: axis")
+        if not is_symbolic(axis):
+            length = float(np.linalg.norm(axis))
+            if not np.isfinite(length) or length < 1e-12:
+                raise ModelError(f"{who}: axis has zero length")
+            axis = _array(axis / length, (3,), f"{who}: axis")
+        set_("axis", axis)
+        rotation = _array(self.rotation, (3, 3), f"{who}: rotation")
+        if not is_symbolic(rotation):
+            if not np.all(np.isfinite(rotation)) or not np.allclose(rotation @ rotation.T, np.eye(3), atol=1e-9) \
+                    or np.linalg.det(rotation) < 0:
+                raise ModelError(f"{who}: rotation is not a proper rotation matrix (orthonormal, det +1)")
+        set_("rotation", rotation)
+        set_("translation", _array(self.translation, (3,), f"{who}: translation"))
+        set_("mass", _scalar(self.mass, f"{body}: mass"))
+        set_("com", _array(self.com, (3,), f"{body}: com"))
+        set_("inertia", _array(self.inertia, (3, 3), f"{body}: inertia"))
+        for name in ("lower", "upper", "velocity_limit", "effort_limit", "viscous", "coulomb", "armature"):
+            set_(name, _scalar(getattr(self, name), f"{who}: {name}"))
+        self._check_physical(body, who)
+
+    def _check_physical(self, body, who):
+        if not is_symbolic(self.mass) and not (np.isfinite(self.mass) and self.mass >= 0):
+            raise ModelError(f"{body}: mass must be finite and non-negative, got {self.mass}")
+        for name in ("translation", "com"):
+            value = getattr(self, name)
+            if not is_symbolic(value) and not np.all(np.isfinite(value)):
+                raise ModelError(f"{body}: {name} must be finite")
+        if not is_symbolic(self.inertia):
+            check_inertia(self.inertia, body)
+        for name in ("viscous", "coulomb", "armature"):
+            value = getattr(self, name)
+            if not is_symbolic(value) and not (np.isfinite(value) and value >= 0):
+                raise ModelError(f"{who}: {name} must be finite and non-negative, got {value}")
+        if not is_symbolic(self.lower) and not is_symbolic(self.upper) and self.lower > self.upper:
+            raise ModelError(f"{who}: lower limit {self.lower} is above upper limit {self.upper}")
+
+    def replace(self, **changes) -> "Body":
+        """A copy with some fields changed (validated again)."""
+        return dataclasses.replace(self, **changes)
+
+
+def check_inertia(inertia, who, rtol=1e-9):
+    """Raise ModelError unless ``inertia`` is symmetric, positive semi-definite and obeys the triangle inequality.
+
+    The tolerance is relative to the largest principal moment, so rounding in a file's
+    six printed digits is accepted but a real violation is not.
+    """
+    inertia = np.asarray(inertia, dtype=float)
+    if not np.all(np.isfinite(inertia)):
+        raise ModelError(f"{who}: inertia must be finite")
+    scale = max(float(np.max(np.abs(inertia))), 1e-300)
+    if np.max(np.abs(inertia - inertia.T)) > rtol * scale + 1e-15:
+        raise ModelError(f"{who}: inertia is not symmetric")
+    moments = np.linalg.eigvalsh(0.5 * (inertia + inertia.T))
+    tol = 1e-6 * scale + 1e-15
+    if moments[0] < -tol:
+        raise ModelError(f"{who}: inertia is not positive semi-definite (principal moments {moments})")
+    a, b, c = moments
+    if a + b < c - tol:
+        raise ModelError(f"{who}: inertia breaks the triangle inequality (principal moments {a:.6g} + {b:.6g} < {c:.6g})")
+
+
+@dataclass(frozen=True, eq=False)
+class Frame:
+    """A named frame fixed to a body (a tool flange, a sensor, a merged URDF link).
+
+    ``body`` is the body index (``-1``: the base); ``transform`` the 4x4 pose of the frame in the body frame.
+    """
+
+    name: str
+    body: int
+    transform: np.ndarray
+
+    def __post_init__(self):
+        object.__setattr__(self, "transform", _array(self.transform, (4, 4), f"frame '{self.name}': transform"))
+
+
+@dataclass(frozen=True)
+class CompiledModel:
+    """Flat arrays of a numeric robot, in the layout the numba kernels read.
+
+    ``ints[i] = (parent, joint type)`` with joint type 0 revolute, 1 prismatic;
+    ``floats[i]`` packs the fixed rotation and translation, axis, mass, centre of mass,
+    inertia about the centre of mass, friction and armature (see the column slices at the
+    top of this module); ``gravity`` is the gravity acceleration in world coordinates.
+    """
+
+    ints: np.ndarray
+    floats: np.ndarray
+    gravity: np.ndarray
+
+    @property
+    def n(self) -> int:
+        return self.ints.shape[0]
+
+
+@dataclass(frozen=True, eq=False)
+class Robot:
+    """An immutable robot model: bodies in topological order, gravity and named frames.
+
+    Build one with :func:`nedyn.planar_2r`, :func:`nedyn.from_dh` or :func:`nedyn.from_urdf`,
+    or directly from :class:`Body` objects.  Copies with changes are cheap:
+    :meth:`replace`, :meth:`with_payload`, :meth:`with_joint_params`.
+
+    Parameters
+    ----------
+    bodies : sequence of Body
+        One per joint, parents before children.
+    gravity : (3,) array
+        Gravity acceleration in world (base) coordinates, m/s^2.
+    name : str
+    frames : sequence of Frame
+        Extra named frames; ``tool`` (when present) is the end-effector.
+    """
+
+    bodies: tuple
+    gravity: np.ndarray = field(default_factory=lambda: np.array([0.0, 0.0, -9.81]))
+    name: str = "robot"
+    frames: tuple = ()
+
+    def __post_init__(self):
+        bodies = tuple(self.bodies)
+        if not bodies:
+            raise ModelError(f"robot '{self.name}': has no moving joints")
+        for i, body in enumerate(bodies):
+            if not isinstance(body, Body):
+                raise ModelError(f"robot '{self.name}': bodies[{i}] is not a nedyn.Body")
+            if not -1 <= body.parent < i:
+                raise ModelError(
+                    f"body '{body.name}': parent index {body.parent} must be -1 (base) or a body listed before it"
+                    " (a kinematic tree in topological order has no loops)")
+        for kind in ("name", "joint"):
+            names = [getattr(b, kind) for b in bodies]
+            dupes = sorted({x for x in names if names.count(x) > 1})
+            if dupes:
+                raise ModelError(f"robot '{self.name}': {kind} name '{dupes[0]}' is used more than once")
+        object.__setattr__(self, "bodies", bodies)
+        object.__setattr__(self, "gravity", _array(self.gravity, (3,), f"robot '{self.name}': gravity"))
+        frames = tuple(self.frames)
+        for frame in frames:
+            if not -1 <= frame.body < len(bodies):
+                raise ModelError(f"frame '{frame.name}': body index {frame.body} out of range")
+        object.__setattr__(self, "frames", frames)
+
+    # --- read-only views ------------------------------------------------------------
+    @property
+    def n(self) -> int:
+        """Number of joints (degrees of freedom)."""
+        return len(self.bodies)
+
+    @property
+    def joint_names(self) -> list:
+        return [b.joint for b in self.bodies]
+
+    @property
+    def body_names(self) -> list:
+        return [b.name for b in self.bodies]
+
+    @property
+    def parents(self) -> np.ndarray:
+        return np.array([b.parent for b in self.bodies], dtype=np.int64)
+
+    @property
+    def lower(self) -> np.ndarray:
+        return np.array([b.lower for b in self.bodies])
+
+    @property
+    def upper(self) -> np.ndarray:
+        return np.array([b.upper for b in self.bodies])
+
+    @property
+    def velocity_limit(self) -> np.ndarray:
+        return np.array([b.velocity_limit for b in self.bodies])
+
+    @property
+    def effort_limit(self) -> np.ndarray:
+        return np.array([b.effort_limit for b in self.bodies])
+
+    @property
+    def is_symbolic(self) -> bool:
+        """True when some parameter is a SymPy expression (use :mod:`nedyn.symbolic`)."""
+        return any(is_symbolic(getattr(b, f.name)) for b in self.bodies for f in dataclasses.fields(Body)
+                   if f.name not in ("name", "joint", "parent", "joint_type")) or is_symbolic(self.gravity)
+
+    def __repr__(self):
+        kinds = "".join("R" if b.joint_type == "revolute" else "P" for b in self.bodies)
+        return f"Robot(name={self.name!r}, n={self.n}, joints={kinds})"
+
+    # --- lookups ----------------------------------------------------------------------
+    def body_index(self, key) -> int:
+        """Index of a body given its index, body name or joint name."""
+        if isinstance(key, (int, np.integer)):
+            if not -self.n <= key < self.n:
+                raise ModelError(f"robot '{self.name}': body index {key} out of range for {self.n} bodies")
+            return int(key) % self.n
+        for i, body in enumerate(self.bodies):
+            if key in (body.name, body.joint):
+                return i
+        raise ModelError(f"robot '{self.name}': no body or joint named {key!r}")
+
+    def frame(self, name) -> Frame:
+        """A named frame; ``None`` gives ``tool`` when defined, else the last body's origin."""
+        if name is None:
+            name = "tool"
+            if not any(f.name == name for f in self.frames):
+                return Frame(self.bodies[-1].name, self.n - 1, np.eye(4))
+        for frame in self.frames:
+            if frame.name == name:
+                return frame
+        for i, body in enumerate(self.bodies):
+            if name == body.name:
+                return Frame(name, i, np.eye(4))
+        raise ModelError(f"robot '{self.name}': no frame named {name!r}")
+
+    # --- copies with changes ------------------------------------------------------------
+    def replace(self, **changes) -> "Robot":
+        """A copy with fields changed, e.g. ``robot.replace(gravity=(0, 0, 0))``."""
+        return dataclasses.replace(self, **changes)
+
+    def with_payload(self, mass, com, inertia=None, link=None) -> "Robot":
+        """A new robot carrying a rigid payload fixed to a body.
+
+        Parameters
+        ----------
+        mass : float
+            Payload mass (kg), non-negative.
+        com : (3,) array
+            Payload centre of mass in the body's frame (m).
+        inertia : (3, 3) array, optional
+            Payload inertia about its own centre of mass, body-frame axes (kg m^2);
+            a point mass when omitted.
+        link : int or str, optional
+            Body index, body name or joint name; default: the last body.
+        """
+        index = self.n - 1 if link is None else self.body_index(link)
+        payload = Body(name="payload", joint="payload", parent=-1, mass=mass, com=com,
+                       inertia=np.zeros((3, 3)) if inertia is None else inertia)
+        body = self.bodies[index]
+        m, c, inertia_c = combine_rigid(body.mass, body.com, body.inertia, payload.mass, payload.com, payload.inertia)
+        bodies = list(self.bodies)
+        bodies[index] = body.replace(mass=m, com=c, inertia=inertia_c)
+        return self.replace(bodies=tuple(bodies))
+
+    def with_joint_params(self, viscous=None, coulomb=None, armature=None) -> "Robot":
+        """A copy with friction or armature set per joint (a scalar applies to every joint)."""
+        bodies = list(self.bodies)
+        for name, values in (("viscous", viscous), ("coulomb", coulomb), ("armature", armature)):
+            if values is None:
+                continue
+            values = np.broadcast_to(np.asarray(values, dtype=float), (self.n,))
+            bodies = [b.replace(**{name: float(v)}) for b, v in zip(bodies, values)]
+        return self.replace(bodies=tuple(bodies))
+
+    # --- compilation ----------------------------------------------------------------------
+    @functools.cached_property
+    def compiled(self) -> CompiledModel:
+        """The flat arrays the kernels read (built once per robot, then cached)."""
+        if self.is_symbolic:
+            raise ModelError(f"robot '{self.name}': has symbolic parameters; use nedyn.symbolic, "
+                             "or substitute numbers first")
+        ints = np.zeros((self.n, 2), dtype=np.int64)
+        floats = np.zeros((self.n, N_FLOAT_COLS))
+        for i, b in enumerate(self.bodies):
+            ints[i] = (b.parent, JOINT_TYPES.index(b.joint_type))
+            row = floats[i]
+            row[ROT] = np.asarray(b.rotation, dtype=float).ravel()
+            row[POS] = b.translation
+            row[AXIS] = b.axis
+            row[MASS] = b.mass
+            row[COM] = b.com
+            row[INERTIA] = np.asarray(b.inertia, dtype=float).ravel()
+            row[VISCOUS], row[COULOMB], row[ARMATURE] = b.viscous, b.coulomb, b.armature
+        for arr in (ints, floats):
+            arr.setflags(write=False)
+        gravity = np.array(self.gravity, dtype=float)
+        gravity.setflags(write=False)
+        return CompiledModel(ints, floats, gravity)

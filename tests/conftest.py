@@ -1,0 +1,56 @@
+"""Shared fixtures: real URDFs from the example-robot-data package and Pinocchio as the oracle."""
+
+import os
+import sys
+
+import numpy as np
+import pytest
+
+
+def _robots_dir():
+    for entry in sys.path:
+        candidate = os.path.join(entry, "cmeel.prefix", "share", "example-robot-data", "robots")
+        if os.path.isdir(candidate):
+            return candidate
+    return None
+
+
+ROBOTS_DIR = _robots_dir()
+
+# name -> path inside example-robot-data: a serial arm, arms with prismatic fingers, trees
+URDFS = {
+    "ur5": "ur_description/urdf/ur5_robot.urdf",
+    "panda": "panda_description/urdf/panda.urdf",
+    "solo12": "solo_description/robots/solo12.urdf",
+    "allegro": "allegro_hand_description/urdf/allegro_right_hand.urdf",
+    "baxter": "baxter_description/urdf/baxter.urdf",
+    "talos_arm": "talos_data/robots/talos_left_arm.urdf",
+    "xarm7": "xarm_description/urdf/xarm7.urdf",
+}
+
+
+def urdf_path(name):
+    if ROBOTS_DIR is None:
+        pytest.skip("example-robot-data is not installed (pip install -e '.[test]')")
+    return os.path.join(ROBOTS_DIR, URDFS[name])
+
+
+@pytest.fixture(params=sorted(URDFS))
+def urdf_name(request):
+    return request.param
+
+
+def pin_config(pin_model, q):
+    """Pinocchio configuration for joint angles q (continuous joints are stored as cos, sin)."""
+    out = []
+    for joint, value in zip(list(pin_model.joints)[1:], q):
+        if joint.nq == 2:
+            out += [np.cos(value), np.sin(value)]
+        else:
+            out.append(value)
+    return np.array(out)
+
+
+@pytest.fixture
+def rng():
+    return np.random.default_rng(12345)
