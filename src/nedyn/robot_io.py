@@ -1,0 +1,121 @@
+"""Robots from files and short names: DH table files (TOML or YAML) and the CLI's ROBOT argument.
+
+A DH table file (see ``examples/puma560.toml``)::
+
+    name = "puma560"
+    convention = "standard"          # or "modified"
+    gravity = [0, 0, -9.81]
+    [[links]]
+    a = 0.0                          # m
+    alpha = 1.5708                   # rad
+    d = 0.0                          # m
+    offset = 0.0                     # rad (revolute) or m (prismatic)
+    kind = "revolute"                # or "prismatic"
+    mass = 0.0                       # kg
+    com = [0, 0, 0]                  # m, in the link's DH frame
+    inertia = [0, 0.35, 0, 0, 0, 0]  # Ixx Iyy Izz Ixy Ixz Iyz about the centre of mass (or a 3x3 list)
+    qlim = [-2.79, 2.79]             # optional
+
+The YAML form has the same keys.
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+from .builders import DHLink, from_dh, planar_2r
+from .errors import ModelError
+
+_LINK_KEYS = {"a", "alpha", "d", "offset", "kind", "mass", "com", "inertia", "theta", "qlim",
+              "viscous", "coulomb", "armature", "name"}
+
+
+def _inertia_matrix(value, where):
+    arr = np.asarray(value, dtype=float)
+    if arr.shape == (3, 3):
+        return arr
+    if arr.shape == (6,):
+        ixx, iyy, izz, ixy, ixz, iyz = arr
+        return np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
+    raise ModelError(f"{where}: inertia must be 6 numbers (Ixx Iyy Izz Ixy Ixz Iyz) or a 3x3 list, got shape {arr.shape}")
+
+
+def _load_table(path):
+    ext = os.path.splitext(path)[1].lower()
+    try:
+        with open(path, "rb") as fh:
+            raw = fh.read()
+    except OSError as exc:
+        raise ModelError(f"{path}: cannot read ({exc.strerror})") from None
+    if ext == ".toml":
+        try:
+            import tomllib
+        except ModuleNotFoundError:          # Python 3.10
+            import tomli as tomllib
+        try:
+            return tomllib.loads(raw.decode("utf-8"))
+        except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+            raise ModelError(f"{path}: not valid TOML ({exc})") from None
+    import yaml
+
+    try:
+        doc = yaml.safe_load(raw)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f":{mark.line + 1}:{mark.column + 1}" if mark else ""
+        raise ModelError(f"{path}{where}: not valid YAML ({getattr(exc, 'problem', exc)})") from None
+    if not isinstance(doc, dict):
+        raise ModelError(f"{path}: expected a mapping with a 'links' list at the top")
+    return doc
+
+
+def from_dh_file(path):
+    """A robot from a DH table file (``.toml``, ``.yaml`` or ``.yml``); see the module docstring."""
+    doc = _load_table(path)
+    links = doc.get("links")
+    if not isinstance(links, list) or not links:
+        raise ModelError(f"{path}: needs a non-empty 'links' list")
+    unknown_top = set(doc) - {"name", "convention", "gravity", "links", "tool"}
+    if unknown_top:
+        raise ModelError(f"{path}: unknown key '{sorted(unknown_top)[0]}' at the top level")
+    table = []
+    for i, entry in enumerate(links, start=1):
+        where = f"{path}: links[{i}]"
+        if not isinstance(entry, dict):
+            raise ModelError(f"{where}: expected a table of DH parameters")
+        unknown = set(entry) - _LINK_KEYS
+        if unknown:
+            raise ModelError(f"{where}: unknown key '{sorted(unknown)[0]}' (known: {', '.join(sorted(_LINK_KEYS))})")
+        fields = dict(entry)
+        if "inertia" in fields:
+            fields["inertia"] = _inertia_matrix(fields["inertia"], where)
+        if "com" in fields:
+            fields["com"] = tuple(float(c) for c in fields["com"])
+        if "qlim" in fields:
+            fields["qlim"] = tuple(float(c) for c in fields["qlim"])
+        try:
+            table.append(DHLink(**fields))
+        except TypeError as exc:
+            raise ModelError(f"{where}: {exc}") from None
+    try:
+        return from_dh(table, convention=doc.get("convention", "standard"),
+                       gravity=doc.get("gravity", (0.0, 0.0, -9.81)), name=doc.get("name", "dh_robot"),
+                       tool=doc.get("tool"))
+    except ModelError as exc:
+        raise ModelError(f"{path}: {exc}") from None
+
+
+def load_robot(spec):
+    """The CLI's ROBOT argument: ``2r`` (the lecture's arm), a ``.urdf`` file or a DH table file."""
+    from .urdf import from_urdf
+
+    if spec in ("2r", "planar_2r", "lecture"):
+        return planar_2r()
+    ext = os.path.splitext(spec)[1].lower()
+    if ext == ".urdf" or ext == ".xml":
+        return from_urdf(spec)
+    if ext in (".toml", ".yaml", ".yml"):
+        return from_dh_file(spec)
+    raise ModelError(f"{spec}: unknown robot; expected '2r', a .urdf file, or a DH table (.toml, .yaml)")
