@@ -25,7 +25,7 @@ Scratch rows: index 0 is the base, body ``i`` is row ``i + 1``.
 import math
 
 import numpy as np
-from numba import njit, prange, get_num_threads
+from numba import njit, prange
 
 from ..model import ROT, POS, AXIS, MASS, COM, INERTIA, VISCOUS, COULOMB, ARMATURE  # noqa: F401 (layout)
 from .vec3 import add, add_cross, add_mat_t_vec, add_matvec, axpy, cross, dot, matmul, matvec, scaled
@@ -213,8 +213,11 @@ def rne(ints, floats, gravity, q, qd, qdd, fext, opts, tau, loads):
 
 @njit(**_jit)
 def chunks(count):
-    """Split ``count`` samples into contiguous chunks, a few per thread (scratch is per chunk)."""
-    parts = max(1, min(count, 4 * get_num_threads()))
+    """Split ``count`` samples into contiguous chunks (scratch is allocated once per chunk).
+
+    A fixed number of chunks (not one per thread: the thread count is not known when the
+    kernel is cached) keeps every thread busy on any machine up to 64 threads."""
+    parts = max(1, min(count, 256))
     bounds = np.empty(parts + 1, dtype=np.int64)
     for c in range(parts + 1):
         bounds[c] = (count * c) // parts
