@@ -42,7 +42,8 @@ def workspace(n):
     """Scratch arrays for one sample: rotations, positions, and the per-body 3-vectors."""
     rot = np.zeros((n + 1, 3, 3))      # parent <- child rotation at q (row 0 unused)
     rot_w = np.zeros((n + 1, 3, 3))    # world <- body rotation
-    vecs = np.zeros((9, n + 1, 3))     # p, p_w, w, wd, v, a, f, n, tmp
+    # p, p_w, w, wd, v, a, f, n, tmp; the passes use tmp rows 0-4 whatever n, hence at least 5 rows
+    vecs = np.zeros((9, max(n + 1, 5), 3))
     return rot, rot_w, vecs
 
 
