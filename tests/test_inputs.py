@@ -1,0 +1,89 @@
+"""Batch rules and bad arrays: the same everywhere."""
+
+import numpy as np
+import pytest
+
+import nedyn
+
+
+@pytest.fixture(scope="module")
+def arm():
+    return nedyn.planar_2r()
+
+
+def test_batch_shapes_are_kept_and_match_single_calls(arm, rng):
+    q, qd, qdd = (rng.normal(size=(4, 3, 2)) for _ in range(3))
+    tau = nedyn.inverse_dynamics(arm, q, qd, qdd)
+    assert tau.shape == (4, 3, 2)
+    for idx in np.ndindex(4, 3):
+        np.testing.assert_allclose(tau[idx], nedyn.inverse_dynamics(arm, q[idx], qd[idx], qdd[idx]), rtol=1e-14)
+    loads = nedyn.joint_loads(arm, q, qd, qdd)
+    assert loads.force.shape == (4, 3, 2, 3) and loads.moment.shape == (4, 3, 2, 3)
+
+
+def test_leading_shapes_broadcast(arm, rng):
+    q = rng.normal(size=(5, 2))
+    tau = nedyn.inverse_dynamics(arm, q, np.zeros(2), [0.0, 1.0])
+    assert tau.shape == (5, 2)
+    np.testing.assert_allclose(tau[3], nedyn.inverse_dynamics(arm, q[3], [0, 0], [0, 1.0]))
+
+
+def test_lists_and_integers_are_accepted(arm):
+    assert nedyn.inverse_dynamics(arm, [0, 0], [0, 0], [0, 0]).shape == (2,)
+
+
+def test_large_batches_run_in_parallel_chunks(arm, rng):
+    q = rng.normal(size=(1003, 2))
+    tau = nedyn.inverse_dynamics(arm, q, q, q)
+    np.testing.assert_allclose(tau[-1], nedyn.inverse_dynamics(arm, q[-1], q[-1], q[-1]))
+
+
+@pytest.mark.parametrize("bad, message", [
+    (np.zeros(3), r"q: expected shape \(\.\.\., 2\) for a robot with 2 joints, got \(3,\)"),
+    (np.float64(1.0), r"q: expected shape \(\.\.\., 2\)"),
+    ("abc", r"q: expected an array of numbers"),
+])
+def test_wrong_shapes_name_the_argument(arm, bad, message):
+    with pytest.raises(ValueError, match=message):
+        nedyn.inverse_dynamics(arm, bad, np.zeros(2), np.zeros(2))
+
+
+def test_mismatched_batches(arm):
+    with pytest.raises(ValueError, match=r"batch shapes do not broadcast: q \(3, 2\), qd \(4, 2\)"):
+        nedyn.inverse_dynamics(arm, np.zeros((3, 2)), np.zeros((4, 2)), np.zeros(2))
+
+
+@pytest.mark.parametrize("which", ["q", "qd", "qdd"])
+@pytest.mark.parametrize("batched", [False, True])
+def test_nonfinite_values_are_refused(arm, which, batched):
+    args = {name: np.zeros((3, 2) if batched else 2) for name in ("q", "qd", "qdd")}
+    args[which][..., 1] = np.nan if which != "qd" else np.inf
+    with pytest.raises(ValueError, match=f"^{which} contains NaN or infinite values"):
+        nedyn.inverse_dynamics(arm, **args)
+    with pytest.raises(ValueError, match=f"^{which} contains NaN or infinite values"):
+        nedyn.joint_loads(arm, **args)
+
+
+def test_bad_f_ext(arm):
+    with pytest.raises(ValueError, match=r"f_ext: expected shape \(\.\.\., 2, 6\)"):
+        nedyn.inverse_dynamics(arm, np.zeros(2), np.zeros(2), np.zeros(2), f_ext=np.zeros(6))
+    f_ext = np.zeros((2, 6))
+    f_ext[1, 0] = np.nan
+    with pytest.raises(ValueError, match="f_ext contains NaN"):
+        nedyn.inverse_dynamics(arm, np.zeros(2), np.zeros(2), np.zeros(2), f_ext=f_ext)
+    with pytest.raises(ValueError, match="f_ext_frame: expected 'world' or 'local'"):
+        nedyn.inverse_dynamics(arm, np.zeros(2), np.zeros(2), np.zeros(2), f_ext=np.zeros((2, 6)), f_ext_frame="base")
+
+
+def test_bad_frame(arm):
+    with pytest.raises(ValueError, match="frame: expected 'world' or 'local', got 'tool'"):
+        nedyn.joint_loads(arm, np.zeros(2), np.zeros(2), np.zeros(2), frame="tool")
+
+
+def test_external_force_at_the_tip_by_hand(arm):
+    """A downward force F at the tip of the horizontal arm adds F (l1 + l2) and F l2 to the torques."""
+    F = 3.0
+    f_ext = nedyn.external_wrench(arm, force=(0, -F, 0), point=(1.0, 0, 0))
+    tau = nedyn.inverse_dynamics(arm, [0, 0], [0, 0], [0, 0], f_ext=f_ext, f_ext_frame="world")
+    base = nedyn.inverse_dynamics(arm, [0, 0], [0, 0], [0, 0])
+    np.testing.assert_allclose(tau - base, [2 * F, F], rtol=1e-12)

@@ -1,0 +1,100 @@
+"""Model validation, immutability, copies with changes, payloads."""
+
+import numpy as np
+import pytest
+
+import nedyn
+from nedyn import Body, ModelError, Robot
+
+
+def _body(**kw):
+    base = dict(name="b", joint="j", parent=-1, mass=1.0, com=(0, 0, 0), inertia=np.eye(3) * 0.1)
+    base.update(kw)
+    return Body(**base)
+
+
+@pytest.mark.parametrize("kw, message", [
+    (dict(mass=-1.0), "body 'b': mass must be finite and non-negative"),
+    (dict(inertia=[[1, 0.5, 0], [0, 1, 0], [0, 0, 1]]), "body 'b': inertia is not symmetric"),
+    (dict(inertia=np.diag([1.0, 1.0, -1.0])), "body 'b': inertia is not positive semi-definite"),
+    (dict(inertia=np.diag([0.1, 0.1, 1.0])), "body 'b': inertia breaks the triangle inequality"),
+    (dict(axis=(0, 0, 0)), "joint 'j': axis has zero length"),
+    (dict(joint_type="spherical"), "joint 'j': unknown joint type 'spherical'"),
+    (dict(rotation=np.diag([1.0, 1.0, -1.0])), "joint 'j': rotation is not a proper rotation"),
+    (dict(com=(0, np.nan, 0)), "body 'b': com must be finite"),
+    (dict(lower=1.0, upper=-1.0), "joint 'j': lower limit 1.0 is above upper limit -1.0"),
+    (dict(viscous=-0.1), "joint 'j': viscous must be finite and non-negative"),
+])
+def test_bad_bodies_raise_model_error(kw, message):
+    with pytest.raises(ModelError, match=message.replace("(", r"\(")):
+        _body(**kw)
+
+
+def test_model_error_is_value_error():
+    assert issubclass(ModelError, ValueError)
+
+
+def test_loops_and_forward_parents_are_refused():
+    with pytest.raises(ModelError, match="body 'b0': parent index 1 must be -1"):
+        Robot(bodies=(_body(name="b0", joint="j0", parent=1), _body(name="b1", joint="j1", parent=0)))
+
+
+def test_duplicate_joint_names_are_refused():
+    with pytest.raises(ModelError, match="joint name 'j' is used more than once"):
+        Robot(bodies=(_body(name="a"), _body(name="c", parent=0)))
+
+
+def test_robot_is_immutable_and_arrays_read_only():
+    robot = nedyn.planar_2r()
+    with pytest.raises(AttributeError):
+        robot.gravity = np.zeros(3)
+    with pytest.raises(ValueError):
+        robot.bodies[0].com[0] = 5.0
+    with pytest.raises(ValueError):
+        robot.compiled.floats[0, 0] = 2.0
+
+
+def test_replace_gives_a_new_validated_robot():
+    robot = nedyn.planar_2r()
+    flat = robot.replace(gravity=(0, 0, 0))
+    assert np.all(flat.gravity == 0) and robot.gravity[1] == -9.81
+    assert nedyn.inverse_dynamics(flat, [0.3, 0.2], [0, 0], [0, 0]) == pytest.approx([0, 0], abs=1e-15)
+
+
+def test_with_payload_equals_a_point_mass_by_hand():
+    m2, mp, l2 = 1.0, 0.7, 1.0
+    robot = nedyn.planar_2r(m2=m2, l2=l2)
+    loaded = robot.with_payload(mp, com=(l2, 0, 0))
+    body = loaded.bodies[1]
+    assert body.mass == pytest.approx(m2 + mp)
+    assert body.com[0] == pytest.approx((m2 * l2 / 2 + mp * l2) / (m2 + mp))
+    # a point mass at the tip of link 2 adds mp g (l1 + l2) to tau1 at rest, horizontal
+    extra = nedyn.inverse_dynamics(loaded, [0, 0], [0, 0], [0, 0]) - nedyn.inverse_dynamics(robot, [0, 0], [0, 0], [0, 0])
+    np.testing.assert_allclose(extra, [mp * 9.81 * 2.0, mp * 9.81 * 1.0], rtol=1e-12)
+
+
+def test_with_payload_inertia_adds_to_rotation_only():
+    robot = nedyn.planar_2r()
+    loaded = robot.with_payload(0.0, com=(0, 0, 0), inertia=np.diag([0.1, 0.1, 0.2]), link="link2")
+    extra = nedyn.inverse_dynamics(loaded, [0, 0], [0, 0], [0, 1.0]) - nedyn.inverse_dynamics(robot, [0, 0], [0, 0], [0, 1.0])
+    np.testing.assert_allclose(extra, [0.2, 0.2], rtol=1e-12)
+
+
+def test_with_payload_unknown_link():
+    with pytest.raises(ModelError, match="no body or joint named 'wrist'"):
+        nedyn.planar_2r().with_payload(1.0, (0, 0, 0), link="wrist")
+
+
+def test_friction_and_armature_enter_inverse_dynamics():
+    robot = nedyn.planar_2r().with_joint_params(viscous=[0.5, 0.2], coulomb=[1.0, 0.3], armature=[0.05, 0.01])
+    base = nedyn.planar_2r()
+    q, qd, qdd = np.array([0.1, 0.2]), np.array([2.0, -1.0]), np.array([3.0, 4.0])
+    diff = nedyn.inverse_dynamics(robot, q, qd, qdd) - nedyn.inverse_dynamics(base, q, qd, qdd)
+    np.testing.assert_allclose(diff, [0.5 * 2 + 1.0 + 0.05 * 3, -0.2 - 0.3 + 0.01 * 4], rtol=1e-12)
+
+
+def test_symbolic_robot_cannot_be_compiled():
+    robot = nedyn.planar_2r(symbolic=True)
+    assert robot.is_symbolic
+    with pytest.raises(ModelError, match="symbolic parameters"):
+        nedyn.inverse_dynamics(robot, [0, 0], [0, 0], [0, 0])
