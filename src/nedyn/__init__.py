@@ -11,6 +11,11 @@ from .builders import DHLink, from_dh, planar_2r
 from .urdf import from_urdf
 from .dynamics import (JointLoads, LinkKinematics, body_poses, external_wrench, frame_pose, inverse_dynamics,
                        joint_loads, link_kinematics)
+from .terms import (coriolis_matrix, gravity_torques, jacobian, kinetic_energy, mass_matrix, nonlinear_effects,
+                    potential_energy)
+from .forward import forward_dynamics
+from .simulation import (ComputedTorque, PDGravity, SimulationResult, quintic, simulate, spline,
+                         torque_profile)
 
 __version__ = "0.1.0"
 
@@ -18,4 +23,7 @@ __all__ = [
     "ModelError", "Body", "Frame", "Robot", "DHLink", "from_dh", "planar_2r", "from_urdf",
     "JointLoads", "LinkKinematics", "body_poses", "external_wrench", "frame_pose", "inverse_dynamics",
     "joint_loads", "link_kinematics",
+    "coriolis_matrix", "gravity_torques", "jacobian", "kinetic_energy", "mass_matrix", "nonlinear_effects",
+    "potential_energy", "forward_dynamics", "ComputedTorque", "PDGravity", "SimulationResult", "quintic",
+    "simulate", "spline", "torque_profile",
 ]

@@ -1,0 +1,83 @@
+"""Forward dynamics: joint accelerations from joint torques.
+
+qdd = (M(q) + armature)^-1 (tau - C(q, qd) qd - g(q) - friction(qd) + J^T f_ext), the exact
+inverse of :func:`nedyn.inverse_dynamics`: the bias comes from the Newton-Euler recursion
+at qdd = 0 and M from the composite rigid body algorithm, in one compiled pass
+(:mod:`nedyn.kernels.crba`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .dynamics import _check_frame
+from .inputs import as_joint_array, broadcast_batch, fast_vector
+from .kernels import crba as _kb
+from .terms import raise_state_error
+
+_NAMES = ("q", "qd", "tau", "f_ext")
+_NO_FEXT = np.zeros((0, 6))
+
+
+def forward_dynamics(robot, q, qd, tau, f_ext=None, f_ext_frame="local"):
+    """Joint accelerations (rad/s^2, m/s^2) under joint torques, gravity, friction and external wrenches.
+
+    Parameters
+    ----------
+    robot : nedyn.Robot
+    q, qd : array_like, shape (n,) or (..., n)
+        Joint positions (rad, m) and velocities (rad/s, m/s).
+    tau : array_like, shape (n,) or (..., n)
+        Joint torques (N m) and forces (N).  Leading shapes broadcast with q and qd.
+    f_ext : array_like, shape (..., n, 6), optional
+        External wrench on each body, rows ``[force, moment about the body origin]``, as
+        in :func:`nedyn.inverse_dynamics`.
+    f_ext_frame : {"local", "world"}
+        Axes of ``f_ext``.
+
+    Returns
+    -------
+    qdd : ndarray, shape (..., n)
+
+    Raises
+    ------
+    ValueError
+        Bad shapes or non-finite values (naming the argument).
+    nedyn.ModelError
+        A singular mass matrix (a joint that moves neither mass nor armature).
+    """
+    model = robot.compiled
+    n = model.n
+    if f_ext is None:
+        a, b, c = fast_vector(q, n), fast_vector(qd, n), fast_vector(tau, n)
+        if a is not None and b is not None and c is not None:     # the common single call, kept lean
+            qdd = np.empty(n)
+            status = _kb.forward(model.ints, model.floats, model.gravity, a, b, c, _NO_FEXT, 0, qdd)
+            if status:
+                raise_state_error(status, _NAMES)
+            return qdd
+    _check_frame(f_ext_frame, "f_ext_frame")
+    arrays = [as_joint_array(x, nm, n) for x, nm in ((q, "q"), (qd, "qd"), (tau, "tau"))]
+    trailing = [(n,)] * 3
+    if f_ext is not None:
+        fe = np.asarray(f_ext, dtype=float)
+        if fe.ndim < 2 or fe.shape[-2:] != (n, 6):
+            raise ValueError(f"f_ext: expected shape (..., {n}, 6) (one wrench [force, moment] per body), got {fe.shape}")
+        arrays.append(fe)
+        trailing.append((n, 6))
+    batch, flat = broadcast_batch(arrays, _NAMES, trailing)
+    count = flat[0].shape[0]
+    fext = flat[3] if f_ext is not None else np.zeros((0, n, 6))
+    opts = 1 if f_ext_frame == "world" else 0
+    qdd = np.empty((count, n))
+    if not batch:
+        status, sample = _kb.forward(model.ints, model.floats, model.gravity, flat[0][0], flat[1][0], flat[2][0],
+                                     fext[0] if f_ext is not None else _NO_FEXT, opts, qdd[0]), 0
+    elif count:
+        status, sample = _kb.forward_batch(model.ints, model.floats, model.gravity, flat[0], flat[1], flat[2],
+                                           fext, opts, qdd)
+    else:
+        status, sample = 0, 0
+    if status:
+        raise_state_error(status, _NAMES, sample, batch)
+    return qdd.reshape(batch + (n,))

@@ -1,0 +1,101 @@
+"""The record of a simulation: time series, joint-limit events, and whether it ran to the end."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..io import write_csv
+
+
+@dataclass(frozen=True)
+class LimitEvent:
+    """A joint reaching one of its position limits: time (s), joint name, ``"lower"``/``"upper"``, the limit."""
+
+    t: float
+    joint: str
+    side: str
+    limit: float
+
+    def __str__(self):
+        return f"t={self.t:.4f} s: joint '{self.joint}' reached its {self.side} limit {self.limit:g}"
+
+
+@dataclass(frozen=True)
+class SimulationResult:
+    """Time series of a simulated arm.
+
+    Attributes
+    ----------
+    t : (k,) array
+        Sample times (s).
+    q, qd, qdd : (k, n) arrays
+        Joint positions, velocities and accelerations.
+    tau : (k, n) array
+        Joint torques applied (controller plus open-loop torque; the held value in
+        fixed-step mode).
+    q_ref, qd_ref, qdd_ref : (k, n) arrays or None
+        The reference, when one was given.
+    joint_names : list of str
+    success : bool
+        False when the run stopped early; then ``message`` says why and ``failure_time``
+        when, and the arrays hold the samples up to that time (all finite).
+    limit_events : tuple of LimitEvent
+        Joint limits reached during the run (the arm is not stopped at them).
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+    tau: np.ndarray
+    joint_names: list
+    q_ref: np.ndarray = None
+    qd_ref: np.ndarray = None
+    qdd_ref: np.ndarray = None
+    success: bool = True
+    message: str = "completed"
+    failure_time: float = None
+    limit_events: tuple = field(default_factory=tuple)
+
+    @property
+    def error(self):
+        """Tracking error q_ref - q (k, n), or None without a reference."""
+        return None if self.q_ref is None else self.q_ref - self.q
+
+    def peak_error(self):
+        """Largest absolute tracking error per joint (n,) (rad, m)."""
+        if self.q_ref is None:
+            raise ValueError("this simulation had no reference to track")
+        return np.max(np.abs(self.error), axis=0) if len(self.t) else np.zeros(len(self.joint_names))
+
+    def columns(self):
+        """Column names and the (k, columns) table: t, q1..qn, qd1.., qdd1.., tau1.., and the reference if any."""
+        n = len(self.joint_names)
+        groups = [("q", self.q), ("qd", self.qd), ("qdd", self.qdd), ("tau", self.tau)]
+        if self.q_ref is not None:
+            groups += [("q_ref", self.q_ref), ("qd_ref", self.qd_ref), ("qdd_ref", self.qdd_ref)]
+        header = ["t"] + [f"{name}{i}" for name, _ in groups for i in range(1, n + 1)]
+        table = np.column_stack([self.t] + [values for _, values in groups])
+        return header, table
+
+    def to_csv(self, path, force=False):
+        """Write the table (see :meth:`columns`) to ``path``, whole or not at all; ``force`` to overwrite."""
+        header, table = self.columns()
+        write_csv(path, header, table, force=force)
+
+    def to_dataframe(self):
+        """The table as a pandas DataFrame indexed by ``t`` (needs pandas)."""
+        try:
+            import pandas as pd
+        except ImportError:
+            raise ImportError("SimulationResult.to_dataframe needs pandas (pip install pandas); "
+                              "to_csv and the arrays work without it") from None
+        header, table = self.columns()
+        return pd.DataFrame(table[:, 1:], columns=header[1:], index=pd.Index(table[:, 0], name="t"))
+
+    def __repr__(self):
+        state = "ok" if self.success else f"FAILED at t={self.failure_time:.4g} s: {self.message}"
+        return (f"SimulationResult({len(self.t)} samples, t=[{self.t[0] if len(self.t) else 0:g}, "
+                f"{self.t[-1] if len(self.t) else 0:g}] s, {state}, {len(self.limit_events)} limit events)")

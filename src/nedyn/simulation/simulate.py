@@ -1,0 +1,314 @@
+"""Simulation of the arm's motion: forward dynamics integrated in time by SciPy's ODE solvers.
+
+The state is ``y = (q, qd)`` and ``dy/dt = (qd, forward_dynamics(q, qd, tau))``.  The
+torque is an open-loop profile, a controller's output, or both added.  Two modes:
+
+* adaptive (``dt=None``): the controller is evaluated continuously inside the solver's
+  steps; tight default tolerances keep a frictionless arm's energy constant;
+* fixed-step (``dt`` given): a sampled controller, its torque held constant over each
+  sampling period (zero-order hold) while the solver integrates the plant in between.
+
+The solver is stepped by hand (SciPy's ``OdeSolver`` classes) rather than through
+``solve_ivp`` so that a run that goes wrong keeps everything computed up to that point.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.integrate
+from scipy.optimize import brentq
+
+from ..errors import ModelError
+from ..forward import forward_dynamics
+from .result import LimitEvent, SimulationResult
+from .trajectory import Trajectory, _joint_vector, constant
+
+METHODS = ("RK45", "DOP853", "RK23", "Radau", "BDF", "LSODA")
+
+
+class _Stop(Exception):
+    """Raised inside the right-hand side to end a run that cannot go on (flagged, not raised to the user)."""
+
+    def __init__(self, t, reason):
+        super().__init__(reason)
+        self.t = t
+        self.reason = reason
+
+
+def _torque_source(torque, n):
+    """tau_open(t) (n,) from None, a constant (n,) array, or a callable of t."""
+    if torque is None:
+        zero = np.zeros(n)
+        return lambda t: zero
+    if callable(torque):
+        def source(t):
+            tau = np.asarray(torque(t), dtype=float)
+            if tau.shape != (n,):
+                raise ValueError(f"torque({t:g}) returned shape {tau.shape}, expected ({n},)")
+            return tau
+        return source
+    const = _joint_vector(torque, "torque", n)
+    return lambda t: const
+
+
+def _reference_source(reference, q0, n, controller):
+    if reference is None:
+        return constant(q0) if controller is not None else None
+    if isinstance(reference, Trajectory) or callable(reference):
+        return reference
+    return constant(_joint_vector(reference, "reference", n))
+
+
+def torque_profile(t, tau, kind="linear"):
+    """A torque function of time from samples (e.g. a CSV file), holding the end values outside.
+
+    Parameters
+    ----------
+    t : (k,) array
+        Increasing sample times (s).
+    tau : (k, n) array
+        Torques at those times (N m, N).
+    kind : {"linear", "previous"}
+        Linear interpolation or zero-order hold between samples (SciPy's ``interp1d``).
+    """
+    from scipy.interpolate import interp1d
+
+    t = np.asarray(t, dtype=float)
+    tau = np.asarray(tau, dtype=float)
+    if t.ndim != 1 or tau.ndim != 2 or tau.shape[0] != t.shape[0] or t.shape[0] < 1:
+        raise ValueError(f"torque samples: expected t (k,) and tau (k, n), got {t.shape} and {tau.shape}")
+    if np.any(np.diff(t) <= 0):
+        raise ValueError("torque samples: times must be strictly increasing")
+    if t.shape[0] == 1:
+        return lambda s: tau[0]
+    f = interp1d(t, tau, kind=kind, axis=0, bounds_error=False, fill_value=(tau[0], tau[-1]), assume_sorted=True)
+    return lambda s: f(s)
+
+
+def simulate(robot, q0, qd0, duration, torque=None, controller=None, reference=None, dt=None, *,
+             output_dt=1e-3, method="DOP853", rtol=1e-10, atol=1e-10, max_speed=1e4, stop_at_limits=False):
+    """Simulate the arm from ``(q0, qd0)`` for ``duration`` seconds.
+
+    Parameters
+    ----------
+    robot : nedyn.Robot
+        The plant (its friction and armature included).
+    q0, qd0 : (n,) arrays
+        Initial joint positions and velocities; ``qd0=None`` starts at rest.
+    duration : float
+        Seconds.
+    torque : (n,) array or callable, optional
+        Open-loop joint torque: a constant, or ``torque(t) -> (n,)`` (see :func:`torque_profile`).
+        Without torque and controller the arm moves passively under gravity.
+    controller : callable, optional
+        ``controller(t, q, qd, ref) -> tau (n,)`` with ``ref = (q_ref, qd_ref, qdd_ref)``,
+        e.g. :class:`ComputedTorque`, :class:`PDGravity`.  Added to ``torque``.
+    reference : Trajectory, callable or (n,) array, optional
+        ``reference(t) -> (q, qd, qdd)`` (see :func:`quintic`), or a set point; default with a
+        controller: hold ``q0``.
+    dt : float, optional
+        Fixed-step mode: the controller's sampling period (s), its torque held in between;
+        the samples are recorded at these instants.  Default: adaptive mode.
+    output_dt : float
+        Adaptive mode: spacing of the recorded samples (s).
+    method : str
+        SciPy solver (``"DOP853"``, ``"RK45"``, ``"Radau"``, ...).
+    rtol, atol : float
+        Solver tolerances.
+    max_speed : float
+        A joint speed above this (rad/s, m/s) is taken as divergence.
+    stop_at_limits : bool
+        End the run (flagged not successful) when a joint reaches a position limit;
+        by default the run goes on and the event is recorded.
+
+    Returns
+    -------
+    SimulationResult
+        ``success`` is False, with ``message`` and ``failure_time``, when the state diverged,
+        the solver failed, the torque became non-finite, or a limit stopped the run.
+
+    Raises
+    ------
+    ValueError
+        Bad arguments, or a controller / torque function returning the wrong shape.
+    nedyn.ModelError
+        The model cannot be simulated (e.g. a singular mass matrix at the start).
+    """
+    n = robot.n
+    q0 = _joint_vector(q0, "q0", n)
+    qd0 = np.zeros(n) if qd0 is None else _joint_vector(qd0, "qd0", n)
+    duration = float(duration)
+    if not np.isfinite(duration) or duration <= 0:
+        raise ValueError(f"duration: expected a positive number of seconds, got {duration}")
+    if method not in METHODS:
+        raise ValueError(f"method: expected one of {METHODS}, got {method!r}")
+    if dt is not None and not (np.isfinite(dt) and dt > 0):
+        raise ValueError(f"dt: expected a positive sampling period (s), got {dt}")
+    if not (np.isfinite(output_dt) and output_dt > 0):
+        raise ValueError(f"output_dt: expected a positive number of seconds, got {output_dt}")
+    if controller is not None and not callable(controller):
+        raise ValueError("controller: expected a callable controller(t, q, qd, ref) -> tau")
+    open_loop = _torque_source(torque, n)
+    ref = _reference_source(reference, q0, n, controller)
+
+    def applied(t, q, qd):
+        tau = open_loop(t)
+        if controller is not None:
+            out = np.asarray(controller(t, q, qd, ref(t)), dtype=float)
+            if out.shape != (n,):
+                raise ValueError(f"controller returned shape {out.shape} at t={t:g} s, expected ({n},)")
+            tau = tau + out
+        if not np.all(np.isfinite(tau)):
+            raise _Stop(t, "the applied torque is not finite")
+        return tau
+
+    # A bad model or set-up is the caller's error, raised before anything runs.
+    forward_dynamics(robot, q0, qd0, applied(0.0, q0, qd0))
+    runner = _Runner(robot, getattr(scipy.integrate, method), rtol, atol, max_speed, stop_at_limits)
+    if dt is None:
+        runner.adaptive(applied, q0, qd0, duration, output_dt)
+    else:
+        runner.sampled(applied, q0, qd0, duration, float(dt))
+    return runner.result(applied, ref)
+
+
+class _Runner:
+    """Steps a SciPy solver, records samples, watches limits and divergence."""
+
+    def __init__(self, robot, solver, rtol, atol, max_speed, stop_at_limits):
+        self.robot, self.solver, self.rtol, self.atol = robot, solver, rtol, atol
+        self.n = robot.n
+        self.max_speed, self.stop_at_limits = max_speed, stop_at_limits
+        self.lower, self.upper = robot.lower, robot.upper
+        self.times, self.states, self.taus = [], [], []
+        self.events, self.failure = [], None
+
+    def _rhs(self, torque_of):
+        n, robot = self.n, self.robot
+
+        def rhs(t, y):
+            q, qd = y[:n], y[n:]
+            if not np.all(np.isfinite(y)):
+                raise _Stop(t, "the state became non-finite")
+            tau = torque_of(t, q, qd)
+            try:
+                qdd = forward_dynamics(robot, q, qd, tau)
+            except (ValueError, ModelError) as exc:
+                raise _Stop(t, str(exc)) from None
+            return np.concatenate((qd, qdd))
+        return rhs
+
+    def _check(self, t_old, y_old, t_new, y_new, dense):
+        """Limit crossings and divergence over one step; returns False to end the run."""
+        n = self.n
+        if not np.all(np.isfinite(y_new)) or np.max(np.abs(y_new[n:])) > self.max_speed:
+            self.failure = (t_new, f"the simulation diverged (joint speed above {self.max_speed:g} or non-finite)")
+            return False
+        for j in range(n):
+            for side, limit, sign in (("lower", self.lower[j], 1.0), ("upper", self.upper[j], -1.0)):
+                if not np.isfinite(limit):
+                    continue
+                before, after = sign * (y_old[j] - limit), sign * (y_new[j] - limit)
+                if before >= 0 > after:       # inside the range before, past the limit after
+                    t_hit = t_new if dense is None else brentq(lambda s: sign * (dense(s)[j] - limit), t_old, t_new)
+                    self.events.append(LimitEvent(float(t_hit), self.robot.joint_names[j], side, float(limit)))
+                    if self.stop_at_limits:
+                        self.failure = (float(t_hit), f"stopped: {self.events[-1]}")
+                        return False
+        return True
+
+    def _initial_limits(self, q0):
+        for j, name in enumerate(self.robot.joint_names):
+            for side, bad in (("lower", q0[j] < self.lower[j]), ("upper", q0[j] > self.upper[j])):
+                if bad:
+                    limit = self.lower[j] if side == "lower" else self.upper[j]
+                    self.events.append(LimitEvent(0.0, name, side, float(limit)))
+
+    def adaptive(self, applied, q0, qd0, duration, output_dt):
+        grid = np.arange(0.0, duration, output_dt)
+        grid = np.append(grid[grid < duration - 1e-12 * duration], duration)
+        y = np.concatenate((q0, qd0))
+        self._initial_limits(q0)
+        self.times.append(0.0)
+        self.states.append(y)
+        solver = self.solver(self._rhs(applied), 0.0, y, duration, rtol=self.rtol, atol=self.atol)
+        gi = 1
+        while solver.status == "running":
+            t_old, y_old = solver.t, solver.y.copy()
+            try:
+                message = solver.step()
+            except _Stop as stop:
+                self.failure = (stop.t, stop.reason)
+                return
+            if solver.status == "failed":
+                self.failure = (solver.t, f"the solver failed: {message}")
+                return
+            dense = solver.dense_output()
+            ok = self._check(t_old, y_old, solver.t, solver.y, dense)
+            end = solver.t if ok else self.failure[0]
+            while gi < grid.shape[0] and grid[gi] <= end:
+                sample = dense(grid[gi])
+                if not np.all(np.isfinite(sample)):
+                    break
+                self.times.append(grid[gi])
+                self.states.append(sample)
+                gi += 1
+            if not ok:
+                return
+
+    def sampled(self, applied, q0, qd0, duration, dt):
+        steps = int(np.ceil(duration / dt - 1e-9))
+        y = np.concatenate((q0, qd0))
+        self._initial_limits(q0)
+        first_step = None
+        for k in range(steps):
+            t0, t1 = k * dt, min((k + 1) * dt, duration)
+            try:
+                tau = applied(t0, y[:self.n], y[self.n:])
+            except _Stop as stop:
+                self.failure = (stop.t, stop.reason)
+                return
+            self.times.append(t0)
+            self.states.append(y)
+            self.taus.append(tau)
+            solver = self.solver(self._rhs(lambda t, q, qd: tau), t0, y, t1, rtol=self.rtol, atol=self.atol,
+                                 first_step=first_step)
+            while solver.status == "running":
+                t_old, y_old = solver.t, solver.y.copy()
+                try:
+                    message = solver.step()
+                except _Stop as stop:
+                    self.failure = (stop.t, stop.reason)
+                    return
+                if solver.status == "failed":
+                    self.failure = (solver.t, f"the solver failed: {message}")
+                    return
+                if not self._check(t_old, y_old, solver.t, solver.y, solver.dense_output()):
+                    return
+            first_step = min(solver.step_size, t1 - t0) if solver.step_size else None
+            y = solver.y.copy()
+        self.times.append(duration)
+        self.states.append(y)
+
+    def result(self, applied, ref):
+        n = self.n
+        t = np.asarray(self.times, dtype=float)
+        states = np.asarray(self.states, dtype=float).reshape(-1, 2 * n)
+        q, qd = states[:, :n], states[:, n:]
+        taus = list(self.taus)
+        for k in range(len(taus), t.shape[0]):      # adaptive mode, and the last sample of fixed-step mode
+            try:
+                taus.append(applied(t[k], q[k], qd[k]))
+            except _Stop as stop:
+                self.failure = self.failure or (stop.t, stop.reason)
+                t, q, qd = t[:k], q[:k], qd[:k]
+                break
+        tau = np.asarray(taus[:t.shape[0]], dtype=float).reshape(-1, n)
+        qdd = forward_dynamics(self.robot, q, qd, tau) if t.shape[0] else np.zeros((0, n))
+        refs = ref(t) if ref is not None else (None, None, None)
+        ok = self.failure is None
+        return SimulationResult(
+            t=t, q=q, qd=qd, qdd=qdd, tau=tau, joint_names=self.robot.joint_names,
+            q_ref=refs[0], qd_ref=refs[1], qdd_ref=refs[2], success=ok,
+            message="completed" if ok else self.failure[1], failure_time=None if ok else float(self.failure[0]),
+            limit_events=tuple(self.events))

@@ -1,0 +1,116 @@
+"""Joint trajectories: callables ``q, qd, qdd = traj(t)`` that hold their end points outside their time span."""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+
+
+def _joint_vector(x, name, n=None):
+    arr = np.asarray(x, dtype=float)
+    if arr.ndim != 1 or (n is not None and arr.shape[0] != n):
+        want = f"({n},)" if n is not None else "(n,)"
+        raise ValueError(f"{name}: expected shape {want}, got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} contains NaN or infinite values")
+    return arr
+
+
+class Trajectory:
+    """Base class: a joint-space motion over ``[start, start + duration]``.
+
+    ``traj(t)`` accepts a scalar or an array of times (s) and returns ``(q, qd, qdd)``,
+    each of shape ``t.shape + (n,)``; before the start it holds the first point and after
+    the end the last one, at rest.
+    """
+
+    def __init__(self, n, duration, start=0.0):
+        self.n = int(n)
+        self.duration = float(duration)
+        self.start = float(start)
+
+    @property
+    def end(self) -> float:
+        return self.start + self.duration
+
+    def __call__(self, t):
+        t = np.asarray(t, dtype=float)
+        inside = np.clip(t, self.start, self.end)
+        q, qd, qdd = self._evaluate(inside)
+        moving = ((t >= self.start) & (t <= self.end))[..., None]
+        return q, np.where(moving, qd, 0.0), np.where(moving, qdd, 0.0)
+
+    def _evaluate(self, t):  # pragma: no cover - abstract
+        raise NotImplementedError
+
+
+class Quintic(Trajectory):
+    """Rest-to-rest quintic q(t) = q_start + (q_goal - q_start) s(t/T), s = 10 x^3 - 15 x^4 + 6 x^5.
+
+    Zero velocity and acceleration at both ends (the minimum-jerk profile).
+    """
+
+    def __init__(self, q_start, q_goal, duration, start=0.0):
+        q_start = _joint_vector(q_start, "q_start")
+        q_goal = _joint_vector(q_goal, "q_goal", q_start.shape[0])
+        duration = float(duration)
+        if not np.isfinite(duration) or duration <= 0:
+            raise ValueError(f"duration: expected a positive number of seconds, got {duration}")
+        super().__init__(q_start.shape[0], duration, start)
+        self.q_start, self.q_goal = q_start, q_goal
+
+    def _evaluate(self, t):
+        x = ((t - self.start) / self.duration)[..., None]
+        delta = self.q_goal - self.q_start
+        s = x ** 3 * (10.0 - 15.0 * x + 6.0 * x ** 2)
+        ds = 30.0 * x ** 2 * (1.0 - x) ** 2 / self.duration
+        dds = 60.0 * x * (1.0 - x) * (1.0 - 2.0 * x) / self.duration ** 2
+        return self.q_start + delta * s, delta * ds, delta * dds
+
+
+class Spline(Trajectory):
+    """Cubic spline through way points (SciPy's CubicSpline), at rest at both ends by default.
+
+    Parameters
+    ----------
+    times : (k,) array
+        Strictly increasing times (s), k >= 2.
+    waypoints : (k, n) array
+        Joint positions at those times.
+    bc_type : str
+        SciPy's boundary condition: ``"clamped"`` (zero end velocities, the default),
+        ``"natural"`` or ``"not-a-knot"``.
+    """
+
+    def __init__(self, times, waypoints, bc_type="clamped"):
+        times = np.asarray(times, dtype=float)
+        points = np.asarray(waypoints, dtype=float)
+        if times.ndim != 1 or times.shape[0] < 2:
+            raise ValueError(f"times: expected at least 2 times, got shape {times.shape}")
+        if points.ndim != 2 or points.shape[0] != times.shape[0]:
+            raise ValueError(f"waypoints: expected shape ({times.shape[0]}, n), got {points.shape}")
+        if not (np.all(np.isfinite(times)) and np.all(np.isfinite(points))):
+            raise ValueError("times and waypoints must be finite")
+        if np.any(np.diff(times) <= 0):
+            raise ValueError("times: must be strictly increasing")
+        super().__init__(points.shape[1], times[-1] - times[0], times[0])
+        self._spline = CubicSpline(times, points, axis=0, bc_type=bc_type)
+
+    def _evaluate(self, t):
+        return self._spline(t), self._spline(t, 1), self._spline(t, 2)
+
+
+def quintic(q_start, q_goal, duration):
+    """A rest-to-rest quintic from ``q_start`` to ``q_goal`` in ``duration`` seconds (a :class:`Quintic`)."""
+    return Quintic(q_start, q_goal, duration)
+
+
+def spline(times, waypoints, bc_type="clamped"):
+    """A cubic spline through ``waypoints`` (k, n) at ``times`` (k,) (a :class:`Spline`)."""
+    return Spline(times, waypoints, bc_type)
+
+
+def constant(q):
+    """A set point: the trajectory that stays at ``q``."""
+    q = _joint_vector(q, "q")
+    return Quintic(q, q, 1.0)
