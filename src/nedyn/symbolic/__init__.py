@@ -1,0 +1,65 @@
+"""Symbolic equations of motion: Newton-Euler with the reaction forces eliminated, Lagrange-Euler,
+the closed form, checks of hand-derived terms, and code from the result.
+
+Importing :mod:`nedyn` does not import SymPy; this package does.
+
+>>> import nedyn
+>>> from nedyn.symbolic import derive
+>>> eom = derive(nedyn.planar_2r(symbolic=True))
+>>> eom.check("M[1,1]", "m2*lc2**2 + I2").ok
+True
+"""
+
+from __future__ import annotations
+
+from .eom import EquationsOfMotion, TermCheck
+
+METHODS = {"newton-euler": "newton-euler", "ne": "newton-euler", "newton_euler": "newton-euler",
+           "lagrange": "lagrange", "lagrange-euler": "lagrange", "le": "lagrange", "euler-lagrange": "lagrange"}
+
+
+def derive(robot, method="newton-euler", simplify=None):
+    """Equations of motion of ``robot`` in closed form.
+
+    Parameters
+    ----------
+    robot : nedyn.Robot
+        Symbolic (SymPy parameters, e.g. ``nedyn.planar_2r(symbolic=True)``) or numeric.
+    method : {"newton-euler", "lagrange"}
+        Newton-Euler: the recursion of :mod:`nedyn.kernels.rne` over SymPy objects, with
+        :attr:`EquationsOfMotion.link_equations`.  Lagrange: from each body's kinetic and
+        potential energy.
+    simplify : bool, optional
+        Expand every torque into its unique trigonometric normal form and simplify each entry.
+        Default: for robots of up to 3 joints; larger ones keep the recursion's nested
+        expressions (fast, compact after CSE, the right input for :meth:`EquationsOfMotion.code`).
+
+    Returns
+    -------
+    EquationsOfMotion
+    """
+    from ..model import Robot
+    from . import algebra, lagrange, newton_euler
+
+    if not isinstance(robot, Robot):
+        raise ValueError(f"robot: expected a nedyn.Robot, got {type(robot).__name__}")
+    key = METHODS.get(str(method).lower())
+    if key is None:
+        raise ValueError(f"method: expected 'newton-euler' or 'lagrange', got {method!r}")
+    bodies, gravity = algebra.body_params(robot)
+    joints = algebra.Joints.make([b.revolute for b in bodies])
+    simplified = joints.n <= algebra.SIMPLIFY_UP_TO if simplify is None else bool(simplify)
+    if key == "newton-euler":
+        from .balances import link_equations
+
+        tau = newton_euler.torques(bodies, gravity, joints)
+
+        def steps():        # built on first use
+            return link_equations(bodies, gravity, joints, robot, simplified)
+    else:
+        tau = lagrange.torques(bodies, gravity, joints, simplify=simplified)
+        steps = None
+    return EquationsOfMotion(robot, key, joints, bodies, tau, simplified, steps)
+
+
+__all__ = ["derive", "EquationsOfMotion", "TermCheck"]

@@ -1,0 +1,224 @@
+"""The lecture's form of Newton-Euler: per-link balances with the reaction forces as unknowns,
+and their elimination from the tip to the base.
+
+For link i (joint i at point O_{i-1}, parent link p, children j), in base coordinates
+(NPTEL lecture 39, after Asada ch. 7):
+
+    force:   f_{p,i} - sum_j f_{i,j} + m_i g - m_i vdot_ci = 0
+    moment:  n_{p,i} - sum_j n_{i,j} - r_{i-1,ci} x f_{p,i} + sum_j r_{j-1,ci} x f_{i,j}
+             - I_i wdot_i - w_i x I_i w_i = 0                      (about the centre of mass)
+
+r_{a,b} points from a to b.  Solving the force balance for f_{p,i} and putting it in the
+moment balance eliminates the forces; the joint torque is the moment's component along the
+joint axis, tau_i = z_{i-1} . n_{p,i} (a prismatic joint takes the force's component).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import sympy as sp
+
+from . import algebra
+from .newton_euler import add, cross, dot, forward, matmul, matvec, scale
+
+
+@dataclass
+class LinkBalance:
+    """One link's balances: ``force`` and ``moment`` are 3x1 matrices (base axes) equal to zero,
+    in the joint symbols and the unknown reaction symbols ``reactions`` (f_{p,i}, n_{p,i}, children's)."""
+
+    link: int
+    force: sp.Matrix
+    moment: sp.Matrix
+    force_text: str
+    moment_text: str
+    force_latex: str
+    moment_latex: str
+    reactions: dict = field(default_factory=dict)
+
+
+@dataclass
+class Elimination:
+    """One step from the tip: the reaction force and moment at joint ``link`` (base axes) and tau."""
+
+    link: int
+    text: str
+    latex: str
+    force: sp.Matrix
+    moment: sp.Matrix
+    tau: sp.Expr
+    planar: bool
+
+
+@dataclass
+class LinkEquations:
+    """:attr:`EquationsOfMotion.link_equations`: the balances (one per link, iterable), the
+    kinematics substituted into them, and the eliminations from the tip to the base."""
+
+    balances: list
+    eliminations: list
+    kinematics: list
+
+    def __iter__(self):
+        return iter(self.balances)
+
+    def __len__(self):
+        return len(self.balances)
+
+    def __getitem__(self, i):
+        return self.balances[i]
+
+    def text(self):
+        lines = ["Newton-Euler balance of each link (base frame; r_{a,b} points from a to b):"]
+        for b in self.balances:
+            lines += [f"  link {b.link}:  {b.force_text}", f"           {b.moment_text}"]
+        lines.append("Kinematics substituted (base frame):")
+        for k in self.kinematics:
+            for key, value in k.items():
+                if key != "link":
+                    lines.append(f"  {key}{k['link']} = {_vec_text(value)}")
+        lines.append("Eliminating the reaction forces, from the tip to the base:")
+        for e in self.eliminations:
+            lines.append(f"  link {e.link}:  {e.text}")
+            lines.append(f"           τ{e.link} = {_clip(algebra.text(e.tau))}")
+        return "\n".join(lines)
+
+
+def _clip(s, limit=4000):
+    return s if len(s) <= limit else f"({len(s)} characters; see .tau)"
+
+
+def _vec_text(v):
+    return _clip("[" + ", ".join(algebra.text(x) for x in v) + "]")
+
+
+def _labels(robot):
+    parent = [b.parent + 1 for b in robot.bodies]           # 0: the base
+    children = [[j + 1 for j, b in enumerate(robot.bodies) if b.parent == i] for i in range(robot.n)]
+    return parent, children
+
+
+def _subtree(children, i):
+    out = [i]
+    for j in children[i - 1]:
+        out += _subtree(children, j)
+    return out
+
+
+def _reaction(kind, a, b):
+    return sp.Matrix([sp.Symbol(f"{kind}_{{{a},{b}}}{axis}", real=True) for axis in "xyz"])
+
+
+def _balance_text(i, p, kids, planar_spin_free, latex):
+    """The lecture's two balance equations of link i as text or LaTeX."""
+    if latex:
+        f, n, r, m = (lambda a, b: f"f_{{{a},{b}}}"), (lambda a, b: f"n_{{{a},{b}}}"), \
+            (lambda a, b: f"r_{{{a},{b}}}"), (lambda k: f"m_{{{k}}}")
+        vdot, wdot, w, inertia, x, g = (lambda k: f"\\dot{{v}}_{{c{k}}}"), (lambda k: f"\\dot{{\\omega}}_{{{k}}}"), \
+            (lambda k: f"\\omega_{{{k}}}"), (lambda k: f"I_{{{k}}}"), r" \times ", "g"
+    else:
+        f, n, r, m = (lambda a, b: f"f_{{{a},{b}}}"), (lambda a, b: f"n_{{{a},{b}}}"), \
+            (lambda a, b: f"r_{{{a},{b}}}"), (lambda k: f"m{k}")
+        vdot, wdot, w, inertia, x, g = (lambda k: f"v̇_c{k}"), (lambda k: f"ω̇{k}"), (lambda k: f"ω{k}"), \
+            (lambda k: f"I{k}"), " × ", "g"
+    force = f"{f(p, i)}" + "".join(f" - {f(i, j)}" for j in kids) + f" + {m(i)} {g} - {m(i)} {vdot(i)} = 0"
+    moment = (f"{n(p, i)}" + "".join(f" - {n(i, j)}" for j in kids)
+              + "".join(f" + {r(j - 1, f'c{i}')}{x}{f(i, j)}" for j in kids)
+              + f" - {r(i - 1, f'c{i}')}{x}{f(p, i)} - {inertia(i)} {wdot(i)}"
+              + ("" if planar_spin_free else f" - {w(i)}{x}{inertia(i)} {w(i)}") + " = 0")
+    return force.replace(" - 0", "").replace(" + 0", ""), moment
+
+
+def _eliminated_text(i, p, kids, children, planar, spin_free, latex):
+    """Link i's moment balance with every force replaced (the lecture's second slide)."""
+    if latex:
+        r, vdot, x, m = (lambda a, b: f"r_{{{a},{b}}}"), (lambda k: f"\\dot{{v}}_{{c{k}}}"), r" \times ", \
+            (lambda k: f"m_{{{k}}}")
+        wdot, w, inertia = (lambda k: f"\\dot{{\\omega}}_{{{k}}}"), (lambda k: f"\\omega_{{{k}}}"), \
+            (lambda k: f"I_{{{k}}}")
+        moment = (lambda a, b: f"\\tau_{{{b}}}") if planar else (lambda a, b: f"n_{{{a},{b}}}")
+    else:
+        r, vdot, x, m = (lambda a, b: f"r_{{{a},{b}}}"), (lambda k: f"v̇_c{k}"), " × ", (lambda k: f"m{k}")
+        wdot, w, inertia = (lambda k: f"ω̇{k}"), (lambda k: f"ω{k}"), (lambda k: f"I{k}")
+        moment = (lambda a, b: f"τ{b}") if planar else (lambda a, b: f"n_{{{a},{b}}}")
+    parts = [moment(p, i)] + [f"- {moment(i, j)}" for j in kids]
+    parts += [f"- {r(i - 1, f'c{i}')}{x}{m(i)} {vdot(i)}", f"+ {r(i - 1, f'c{i}')}{x}{m(i)} g"]
+    for j in kids:
+        for k in _subtree(children, j):
+            parts += [f"- {r(i - 1, j - 1)}{x}{m(k)} {vdot(k)}", f"+ {r(i - 1, j - 1)}{x}{m(k)} g"]
+    parts.append(f"- {inertia(i)} {wdot(i)}")
+    if not spin_free:
+        parts.append(f"- {w(i)}{x}{inertia(i)} {w(i)}")
+    return " ".join(parts) + " = 0"
+
+
+def _zero(vec, joints):
+    return all(algebra.normal_form(x, joints) == 0 for x in vec)
+
+
+def link_equations(bodies, gravity, joints, robot, simplified=True):
+    """Build :class:`LinkEquations` for a robot (see the module docstring)."""
+    n = len(bodies)
+    parent, children = _labels(robot)
+    kin = forward(bodies, joints, base_acc=[sp.S.Zero] * 3)
+    shown = algebra.display_form if simplified else (lambda e: e)
+    world = []
+    for i, b in enumerate(bodies):
+        Rw = kin.rot_w[i]
+        w, wd = matvec(Rw, kin.w[i]), matvec(Rw, kin.wd[i])
+        from .newton_euler import com_acceleration
+
+        ac = matvec(Rw, com_acceleration(b, kin.w[i], kin.wd[i], kin.a[i]))
+        c = add(kin.pos_w[i], matvec(Rw, b.com))
+        inertia = matmul(matmul(Rw, b.inertia), [list(r) for r in zip(*Rw)])
+        world.append(dict(w=w, wd=wd, ac=ac, c=c, o=kin.pos_w[i], u=matvec(Rw, b.axis), inertia=inertia,
+                          spin=add(matvec(inertia, wd), cross(w, matvec(inertia, w))),
+                          gyro=cross(w, matvec(inertia, w)), vc=None))
+    # velocities of the centres of mass, for the lecture's kinematics step
+    for i, b in enumerate(bodies):
+        Rw = kin.rot_w[i]
+        world[i]["vc"] = matvec(Rw, add(kin.v[i], cross(kin.w[i], b.com)))
+    # planar: every joint axis along base z and every reaction moment along it (the lecture's n = (0, 0, tau))
+    planar = simplified and all(_zero(d["u"][:2], joints) for d in world)
+    balances, elims = [], [None] * n
+    F, N = [None] * n, [None] * n
+    for i in range(n - 1, -1, -1):
+        d, b, k, p = world[i], bodies[i], i + 1, parent[i]
+        kids = children[i]
+        # the eliminated reaction force and moment at joint i (base axes, about O_{i-1})
+        F[i] = add(scale(b.mass, add(d["ac"], scale(-1, gravity))), *[F[j - 1] for j in kids])
+        r_ci = add(d["c"], scale(-1, d["o"]))
+        moment = add(cross(r_ci, F[i]), d["spin"], *[N[j - 1] for j in kids],
+                     *[scale(-1, cross(add(d["c"], scale(-1, world[j - 1]["o"])), F[j - 1])) for j in kids])
+        N[i] = moment
+        tau = dot(d["u"], moment if b.revolute else F[i])
+        spin_free = simplified and _zero(d["gyro"], joints)
+        text = _eliminated_text(k, p, kids, children, planar, spin_free, latex=False)
+        ltx = _eliminated_text(k, p, kids, children, planar, spin_free, latex=True)
+        tau = algebra.normal_form(tau, joints) if simplified else tau
+        elims[i] = Elimination(k, text, ltx, sp.Matrix(F[i]).applyfunc(shown), sp.Matrix(N[i]).applyfunc(shown),
+                               shown(tau), planar)
+    for i in range(n):
+        d, b, k, p = world[i], bodies[i], i + 1, parent[i]
+        kids = children[i]
+        f_in, n_in = _reaction("f", p, k), _reaction("n", p, k)
+        f_out = [_reaction("f", k, j) for j in kids]
+        n_out = [_reaction("n", k, j) for j in kids]
+        g = sp.Matrix(gravity)
+        force = f_in - sum(f_out, sp.zeros(3, 1)) + b.mass * g - b.mass * sp.Matrix(d["ac"])
+        r_ci = sp.Matrix(add(d["c"], scale(-1, d["o"])))
+        moment = n_in - sum(n_out, sp.zeros(3, 1)) - r_ci.cross(f_in) - sp.Matrix(d["spin"])
+        for j, fj in zip(kids, f_out):
+            moment += sp.Matrix(add(d["c"], scale(-1, world[j - 1]["o"]))).cross(fj)
+        spin_free = simplified and _zero(d["gyro"], joints)
+        ft, mt = _balance_text(k, p, kids, spin_free, latex=False)
+        fl, ml = _balance_text(k, p, kids, spin_free, latex=True)
+        reactions = {f"f_{{{p},{k}}}": f_in, f"n_{{{p},{k}}}": n_in}
+        for j, fj, nj in zip(kids, f_out, n_out):
+            reactions[f"f_{{{k},{j}}}"], reactions[f"n_{{{k},{j}}}"] = fj, nj
+        balances.append(LinkBalance(k, force.applyfunc(shown), moment.applyfunc(shown), ft, mt, fl, ml, reactions))
+    kinematics = [{"link": i + 1, "ω": [shown(x) for x in d["w"]], "c": [shown(x) for x in d["c"]],
+                   "v_c": [shown(x) for x in d["vc"]], "v̇_c": [shown(x) for x in d["ac"]]}
+                  for i, d in enumerate(world)]
+    return LinkEquations(balances, elims[::-1], kinematics)

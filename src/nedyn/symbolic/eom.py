@@ -1,0 +1,323 @@
+"""The equations of motion of a robot in closed form, read off one derivation of the torques.
+
+    tau = H(theta) thetaddot + h(theta) [thetadot_j^2] + c(theta) [thetadot_j thetadot_k] + gamma(theta) + friction
+
+``M`` (H), ``centripetal`` (h), ``coriolis`` (c) and ``gravity`` (gamma) are the
+coefficients of the derived ``tau``, taken by differentiating it: nothing is derived twice.
+"""
+
+from __future__ import annotations
+
+import functools
+import itertools
+import random
+import re
+
+import sympy as sp
+
+from . import algebra
+from .algebra import display_form, normal_form
+
+TERMS = ("tau", "M", "centripetal", "coriolis", "gravity", "C")
+_TERM_RE = re.compile(r"^\s*([A-Za-z_]\w*)\s*\[\s*(-?\d+)\s*(?:,\s*(-?\d+)\s*)?\]\s*$")
+_MAX_PRINTED = 4000     # characters of one printed entry before it is summarised
+
+
+class TermCheck:
+    """The result of :meth:`EquationsOfMotion.check`: ``ok``, and ``difference`` = derived - given."""
+
+    def __init__(self, term, ok, derived, given, difference):
+        self.term, self.ok, self.derived, self.given, self.difference = term, ok, derived, given, difference
+
+    def __bool__(self):
+        return bool(self.ok)
+
+    def __repr__(self):
+        return f"TermCheck(term={self.term!r}, ok={self.ok}, difference={self.difference})"
+
+    def __str__(self):
+        if self.ok:
+            return f"{self.term}: match ({algebra.text(self.derived)})"
+        return (f"{self.term}: differs\n  derived:    {algebra.text(self.derived)}\n"
+                f"  given:      {algebra.text(self.given)}\n  difference: {algebra.text(self.difference)}"
+                "   (derived - given)")
+
+
+class EquationsOfMotion:
+    """Closed-form equations of motion from :func:`nedyn.symbolic.derive`.
+
+    Attributes
+    ----------
+    q, qd, qdd : sympy.Matrix (n, 1)
+        Joint symbols ``theta1..``, ``thetadot1..``, ``thetaddot1..`` (rad or m, per second, per second^2).
+    tau : sympy.Matrix (n, 1)
+        Joint torques (N m) or forces (N), friction and armature included.
+    M : sympy.Matrix (n, n)
+        Generalized inertia matrix (armature on the diagonal).
+    centripetal : sympy.Matrix (n, n)
+        ``[i, j]``: coefficient of ``thetadot_j**2`` in ``tau_i``.
+    coriolis : sympy.Matrix (n, n(n-1)/2)
+        ``[i, m]``: coefficient of ``thetadot_j*thetadot_k`` in ``tau_i``, pairs (j<k) ordered (0,1),(0,2),..,(1,2),..
+    gravity : sympy.Matrix (n, 1)
+        ``tau`` at rest.
+    friction : sympy.Matrix (n, 1)
+        viscous * thetadot + coulomb * sign(thetadot).
+    C : sympy.Matrix (n, n)
+        Coriolis matrix from Christoffel symbols of ``M``: M' - 2C is skew-symmetric.
+    method : str
+    simplified : bool
+        True when every entry is in the expanded, simplified form (small robots); False: the
+        recursion's nested expressions (large robots), fit for :meth:`code` and :meth:`to_function`.
+    """
+
+    def __init__(self, robot, method, joints, bodies, tau_rigid, simplified, link_equations=None):
+        self.robot, self.method, self.simplified = robot, method, simplified
+        self._joints, self._bodies = joints, bodies
+        self.q, self.qd, self.qdd = (sp.Matrix(x) for x in (joints.q, joints.qd, joints.qdd))
+        n = joints.n
+        self.pairs = tuple(itertools.combinations(range(n), 2))
+        rigid = [t + b.armature * qdd for t, b, qdd in zip(tau_rigid, bodies, joints.qdd)]
+        self._rigid = [normal_form(t, joints) for t in rigid] if simplified else rigid
+        self.friction = sp.Matrix([b.viscous * qd + b.coulomb * sp.sign(qd) for b, qd in zip(bodies, joints.qd)])
+        self._link_equations = link_equations
+
+    # --- the decomposition (normal forms when simplified) -----------------------------------
+    @functools.cached_property
+    def _exact(self):
+        """Every term as exact expressions: normal forms for a simplified derivation."""
+        j, n, tau = self._joints, self._joints.n, self._rigid
+        rest = {x: 0 for x in j.qd + j.qdd}
+        out = {
+            "tau": sp.Matrix([t + f for t, f in zip(tau, self.friction)]),
+            "M": sp.Matrix(n, n, lambda i, k: sp.diff(tau[i], j.qdd[k])),
+            "centripetal": sp.Matrix(n, n, lambda i, k: sp.diff(tau[i], j.qd[k], 2) / 2),
+            "coriolis": sp.Matrix(n, len(self.pairs), lambda i, m: sp.diff(tau[i], *(j.qd[k] for k in self.pairs[m]))),
+            "gravity": sp.Matrix([t.xreplace(rest) for t in tau]),
+        }
+        M = out["M"]
+        christoffel = [[[(sp.diff(M[a, b], j.q[c]) + sp.diff(M[a, c], j.q[b]) - sp.diff(M[b, c], j.q[a])) / 2
+                         for c in range(n)] for b in range(n)] for a in range(n)]
+        out["C"] = sp.Matrix(n, n, lambda a, b: sp.Add(*[christoffel[a][b][c] * j.qd[c] for c in range(n)]))
+        if self.simplified:
+            out["C"] = out["C"].applyfunc(lambda e: normal_form(e, j))
+        return out
+
+    def _shown(self, name):
+        matrix = self._exact[name]
+        return matrix.applyfunc(display_form) if self.simplified else matrix
+
+    @functools.cached_property
+    def tau(self):
+        """Joint torques / forces (n, 1), friction and armature included."""
+        return self._shown("tau")
+
+    @functools.cached_property
+    def M(self):
+        """Generalized inertia matrix (n, n)."""
+        return self._shown("M")
+
+    @functools.cached_property
+    def centripetal(self):
+        """Coefficients of thetadot_j**2 in tau_i (n, n)."""
+        return self._shown("centripetal")
+
+    @functools.cached_property
+    def coriolis(self):
+        """Coefficients of thetadot_j*thetadot_k (j<k) in tau_i (n, n(n-1)/2)."""
+        return self._shown("coriolis")
+
+    @functools.cached_property
+    def gravity(self):
+        """Gravity torques (n, 1): tau at rest."""
+        return self._shown("gravity")
+
+    @functools.cached_property
+    def C(self):
+        """Coriolis matrix from the Christoffel symbols of M (n, n)."""
+        return self._shown("C")
+
+    @property
+    def n(self):
+        return self._joints.n
+
+    @property
+    def parameters(self):
+        """The model's free symbols (masses, lengths, ... of a symbolic robot), sorted by name."""
+        found = set()
+        for t in self._rigid:
+            found |= t.free_symbols
+        found |= self.friction.free_symbols
+        return tuple(sorted(found - set(self._joints.q + self._joints.qd + self._joints.qdd), key=lambda s: s.name))
+
+    @property
+    def link_equations(self):
+        """Newton-Euler only: per link the force and moment balances and the eliminations (:mod:`.balances`)."""
+        if self._link_equations is None:
+            raise AttributeError(f"link_equations: only a Newton-Euler derivation has them (this one is {self.method})")
+        return self._link_equations()
+
+    def __repr__(self):
+        return (f"EquationsOfMotion(robot={self.robot.name!r}, n={self.n}, method={self.method!r}, "
+                f"simplified={self.simplified})")
+
+    # --- comparisons --------------------------------------------------------------------
+    def equals(self, other) -> bool:
+        """True when both derivations give the same torques for every state and parameter value.
+
+        Simplified derivations are compared exactly, entry by entry, in normal form.  Large
+        (unsimplified) ones are compared by exact rational evaluation at random points of
+        the joint circles (cos, sin from Pythagorean triples) with random rational rates and
+        parameters: an exact polynomial identity test with a vanishing chance of a false True.
+        """
+        if not isinstance(other, EquationsOfMotion):
+            raise ValueError(f"other: expected EquationsOfMotion, got {type(other).__name__}")
+        if other.n != self.n or other._joints.revolute != self._joints.revolute:
+            return False
+        a, b = self._exact["tau"], other._exact["tau"]
+        if self.simplified and other.simplified:
+            return all(sp.expand(x - y) == 0 for x, y in zip(a, b))
+        return _equal_at_random_points(list(a - b), self._joints, set(self.parameters) | set(other.parameters))
+
+    def check(self, term, expr) -> TermCheck:
+        """Compare a hand-derived term with the derived one.
+
+        Parameters
+        ----------
+        term : str
+            ``"M[0,0]"``, ``"centripetal[0,1]"``, ``"coriolis[0,0]"``, ``"gravity[1]"``, ``"tau[0]"``,
+            ``"C[1,0]"``: indices from zero, as numpy.
+        expr : str or sympy.Expr
+            The model's symbol names (``m1 l1 lc1 I1 g``...) and joints as ``theta1``/``q1``,
+            ``thetadot1``/``qd1``, ``thetaddot1``/``qdd1`` (1-based, as the lecture), ``^`` or ``**``.
+
+        Returns
+        -------
+        TermCheck
+            ``.ok`` and ``.difference`` (derived - given, simplified).
+        """
+        name, index = self._parse_term(term)
+        given = self._parse_expr(expr)
+        derived = self._exact[name][index]
+        j = self._joints
+        difference = normal_form(derived - algebra.to_normal_trig(given), j)
+        shown = display_form if self.simplified else (lambda e: e)
+        return TermCheck(term, difference == 0, shown(derived), given, display_form(difference))
+
+    def _parse_term(self, term):
+        match = _TERM_RE.match(str(term))
+        if not match:
+            raise ValueError(f"term: expected NAME[i] or NAME[i,j] with NAME one of {', '.join(TERMS)}, got {term!r}")
+        name, i, k = match.group(1), int(match.group(2)), match.group(3)
+        aliases = {"H": "M", "inertia": "M", "h": "centripetal", "c": "coriolis", "gamma": "gravity", "g": "gravity"}
+        name = aliases.get(name, name)
+        if name not in TERMS:
+            raise ValueError(f"term: unknown term {match.group(1)!r} (known: {', '.join(TERMS)})")
+        shape = self._exact[name].shape
+        index = (i, 0) if k is None else (i, int(k))
+        if k is None and shape[1] != 1:
+            raise ValueError(f"term: {name} is {shape[0]}x{shape[1]}; give two indices, e.g. {name}[{i},0]")
+        if not (0 <= index[0] < shape[0] and 0 <= index[1] < shape[1]):
+            raise ValueError(f"term: index {term.strip()} out of range for {name} of shape {shape[0]}x{shape[1]}"
+                             " (indices start at 0)")
+        return name, index
+
+    def _parse_expr(self, expr):
+        if isinstance(expr, sp.Basic):
+            given = expr
+        else:
+            from sympy.parsing.sympy_parser import convert_xor, parse_expr, standard_transformations
+
+            known = {s.name: s for s in algebra.model_symbols(self.robot)}
+            known.update({s.name: s for s in self.parameters})
+            known.update(self._joints.aliases())
+            try:
+                given = parse_expr(str(expr), local_dict=dict(known), transformations=standard_transformations
+                                   + (convert_xor,), evaluate=True)
+            except Exception as exc:  # SympifyError, SyntaxError, TokenError, TypeError...
+                raise ValueError(f"expr: cannot parse {expr!r} ({type(exc).__name__}: {exc})") from None
+            if not isinstance(given, sp.Expr):
+                raise ValueError(f"expr: {expr!r} is not an expression")
+            allowed = set(known.values())
+            unknown = sorted(str(s) for s in given.free_symbols - allowed)
+            if unknown:
+                names = ", ".join(s.name for s in algebra.model_symbols(self.robot)) or "none"
+                raise ValueError(f"expr: unknown symbol {unknown[0]!r} (model symbols: {names}; joints: theta1 or "
+                                 f"q1, thetadot1 or qd1, thetaddot1 or qdd1)")
+        return algebra.exact(given)
+
+    # --- output -------------------------------------------------------------------------------
+    def entries(self):
+        """(label, plain label, expression) for every term in textbook order (H, h, c, gamma)."""
+        out = []
+        n = self.n
+        for name, sym, (rows, cols) in (("M", "H", (n, n)), ("centripetal", "h", (n, n)),
+                                         ("coriolis", "c", (n, len(self.pairs))), ("gravity", "γ", (n, 1))):
+            matrix = getattr(self, name)
+            for i in range(rows):
+                for k in range(cols):
+                    if name == "M" and k < i:
+                        continue        # symmetric
+                    label = f"{sym}{i + 1}" if cols == 1 and name == "gravity" else f"{sym}{i + 1}{k + 1}"
+                    out.append((name, label, matrix[i, k]))
+        return out
+
+    def text(self, steps=False):
+        """Plain-text textbook layout; ``steps``: the per-link balances and eliminations first (Newton-Euler)."""
+        from .printing import eom_text
+
+        return eom_text(self, steps)
+
+    def latex(self):
+        """LaTeX (an ``aligned`` block): the matrix form, then every term."""
+        from .printing import eom_latex
+
+        return eom_latex(self)
+
+    def markdown(self, steps=False):
+        """Markdown with LaTeX math: the matrix form, then every term."""
+        from .printing import eom_markdown
+
+        return eom_markdown(self, steps)
+
+    def _repr_latex_(self):
+        return "$$" + self.latex() + "$$"
+
+    def to_function(self, **parameter_values):
+        """A compiled numeric function ``tau = f(q, qd, qdd)``, batched like ``inverse_dynamics``."""
+        from .codegen import to_function
+
+        return to_function(self, parameter_values)
+
+    def code(self, language="python", name="tau", **parameter_values):
+        """Standalone source of the torque function in ``"python"`` or ``"c"`` (after CSE)."""
+        from .codegen import code
+
+        return code(self, language, name, parameter_values)
+
+
+def _circle_point(rng):
+    t = sp.Rational(rng.randint(-97, 97), rng.randint(1, 89))
+    return (1 - t ** 2) / (1 + t ** 2), 2 * t / (1 + t ** 2)
+
+
+def _equal_at_random_points(differences, joints, parameters, trials=3):
+    """Exact rational evaluation of ``differences`` at random points (see ``equals``)."""
+    rng = random.Random(20240613)
+    replacements, reduced = sp.cse(differences, optimizations=None)
+    for _ in range(trials):
+        values = {}
+        for i in range(joints.n):
+            if joints.revolute[i]:
+                c, s = _circle_point(rng)
+                values[sp.cos(joints.q[i])], values[sp.sin(joints.q[i])] = c, s
+            else:
+                values[joints.q[i]] = sp.Rational(rng.randint(-50, 50), rng.randint(1, 20))
+            values[joints.qd[i]] = sp.Rational(rng.randint(-50, 50), rng.randint(1, 20))
+            values[joints.qdd[i]] = sp.Rational(rng.randint(-50, 50), rng.randint(1, 20))
+        for p in parameters:
+            values[p] = sp.Rational(rng.randint(1, 60), rng.randint(1, 20))
+        for symbol, rhs in replacements:
+            values[symbol] = rhs.xreplace(values)
+        if any(e.xreplace(values) != 0 for e in reduced):
+            return False
+    return True
