@@ -53,5 +53,5 @@ def raise_nonfinite(status, names, sample=None, batch=None):
     name = names[status - 1]
     where = ""
     if batch:
-        where = f" (first at batch index {np.unravel_index(sample, batch)})"
+        where = f" (first at batch index {tuple(int(i) for i in np.unravel_index(sample, batch))})"
     raise ValueError(f"{name} contains NaN or infinite values{where}")
