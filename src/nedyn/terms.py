@@ -52,7 +52,7 @@ def run_kernel(robot, arrays, names, per_sample, single, batched, extra=()):
 def raise_state_error(status, names, sample=None, batch=None):
     """ValueError for non-finite input; ModelError for a singular mass matrix."""
     if status == _kb.SINGULAR:
-        where = f" (batch index {np.unravel_index(sample, batch)})" if batch else ""
+        where = f" (batch index {tuple(int(i) for i in np.unravel_index(sample, batch))})" if batch else ""
         raise ModelError("the mass matrix is singular" + where + ": some joint moves no mass and no armature "
                          "(a chain ending in massless bodies?); give those bodies mass or the joints armature")
     raise_nonfinite(status, names, sample, batch)
