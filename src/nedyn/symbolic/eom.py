@@ -84,23 +84,27 @@ class EquationsOfMotion:
     # --- the decomposition (normal forms when simplified) -----------------------------------
     @functools.cached_property
     def _exact(self):
-        """Every term as exact expressions: normal forms for a simplified derivation."""
+        """Every term as exact expressions (normal forms for a simplified derivation), built on first use."""
+        return _LazyTerms(self)
+
+    def _build(self, name):
         j, n, tau = self._joints, self._joints.n, self._rigid
-        rest = {x: 0 for x in j.qd + j.qdd}
-        out = {
-            "tau": sp.Matrix([t + f for t, f in zip(tau, self.friction)]),
-            "M": sp.Matrix(n, n, lambda i, k: sp.diff(tau[i], j.qdd[k])),
-            "centripetal": sp.Matrix(n, n, lambda i, k: sp.diff(tau[i], j.qd[k], 2) / 2),
-            "coriolis": sp.Matrix(n, len(self.pairs), lambda i, m: sp.diff(tau[i], *(j.qd[k] for k in self.pairs[m]))),
-            "gravity": sp.Matrix([t.xreplace(rest) for t in tau]),
-        }
-        M = out["M"]
+        if name == "tau":
+            return sp.Matrix([t + f for t, f in zip(tau, self.friction)])
+        if name == "M":
+            return sp.Matrix(n, n, lambda i, k: sp.diff(tau[i], j.qdd[k]))
+        if name == "centripetal":
+            return sp.Matrix(n, n, lambda i, k: sp.diff(tau[i], j.qd[k], 2) / 2)
+        if name == "coriolis":
+            return sp.Matrix(n, len(self.pairs), lambda i, m: sp.diff(tau[i], *(j.qd[k] for k in self.pairs[m])))
+        if name == "gravity":
+            rest = {x: 0 for x in j.qd + j.qdd}
+            return sp.Matrix([t.xreplace(rest) for t in tau])
+        M = self._exact["M"]        # C: Christoffel symbols of the first kind of M
         christoffel = [[[(sp.diff(M[a, b], j.q[c]) + sp.diff(M[a, c], j.q[b]) - sp.diff(M[b, c], j.q[a])) / 2
                          for c in range(n)] for b in range(n)] for a in range(n)]
-        out["C"] = sp.Matrix(n, n, lambda a, b: sp.Add(*[christoffel[a][b][c] * j.qd[c] for c in range(n)]))
-        if self.simplified:
-            out["C"] = out["C"].applyfunc(lambda e: normal_form(e, j))
-        return out
+        C = sp.Matrix(n, n, lambda a, b: sp.Add(*[christoffel[a][b][c] * j.qd[c] for c in range(n)]))
+        return C.applyfunc(lambda e: normal_form(e, j)) if self.simplified else C
 
     def _shown(self, name):
         matrix = self._exact[name]
@@ -143,11 +147,7 @@ class EquationsOfMotion:
     @property
     def parameters(self):
         """The model's free symbols (masses, lengths, ... of a symbolic robot), sorted by name."""
-        found = set()
-        for t in self._rigid:
-            found |= t.free_symbols
-        found |= self.friction.free_symbols
-        return tuple(sorted(found - set(self._joints.q + self._joints.qd + self._joints.qdd), key=lambda s: s.name))
+        return algebra.model_symbols(self.robot)
 
     @property
     def link_equations(self):
@@ -227,8 +227,7 @@ class EquationsOfMotion:
         else:
             from sympy.parsing.sympy_parser import convert_xor, parse_expr, standard_transformations
 
-            known = {s.name: s for s in algebra.model_symbols(self.robot)}
-            known.update({s.name: s for s in self.parameters})
+            known = {s.name: s for s in self.parameters}
             known.update(self._joints.aliases())
             try:
                 given = parse_expr(str(expr), local_dict=dict(known), transformations=standard_transformations
@@ -240,7 +239,7 @@ class EquationsOfMotion:
             allowed = set(known.values())
             unknown = sorted(str(s) for s in given.free_symbols - allowed)
             if unknown:
-                names = ", ".join(s.name for s in algebra.model_symbols(self.robot)) or "none"
+                names = ", ".join(s.name for s in self.parameters) or "none"
                 raise ValueError(f"expr: unknown symbol {unknown[0]!r} (model symbols: {names}; joints: theta1 or "
                                  f"q1, thetadot1 or qd1, thetaddot1 or qdd1)")
         return algebra.exact(given)
@@ -293,6 +292,16 @@ class EquationsOfMotion:
         from .codegen import code
 
         return code(self, language, name, parameter_values)
+
+
+class _LazyTerms(dict):
+    def __init__(self, eom):
+        super().__init__()
+        self._eom = eom
+
+    def __missing__(self, name):
+        value = self[name] = self._eom._build(name)
+        return value
 
 
 def _circle_point(rng):
