@@ -266,11 +266,11 @@ class EquationsOfMotion:
 
         return eom_text(self, steps)
 
-    def latex(self):
-        """LaTeX (an ``aligned`` block): the matrix form, then every term."""
+    def latex(self, steps=False):
+        """LaTeX (an ``aligned`` block): the matrix form, then every term; ``steps`` as :meth:`text`."""
         from .printing import eom_latex
 
-        return eom_latex(self)
+        return eom_latex(self, steps)
 
     def markdown(self, steps=False):
         """Markdown with LaTeX math: the matrix form, then every term."""

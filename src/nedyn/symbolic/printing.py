@@ -38,12 +38,28 @@ def eom_text(eom, steps=False):
     if steps:
         lines += [eom.link_equations.text(), ""]
     lines += ["Closed form:", "  " + matrix_form_text(eom), ""]
+    if not eom.simplified:
+        return "\n".join(lines + _program_lines(eom, algebra.text))
     for name, label, expr in eom.entries():
         lines.append(f"  {label} = {_clip(algebra.text(expr))}")
     if any(f != 0 for f in eom.friction):
         for i, f in enumerate(eom.friction):
             lines.append(f"  friction{i + 1} = {algebra.text(f)}")
     return "\n".join(lines)
+
+
+def _program_lines(eom, show, latex=False):
+    """The torques of a large (unsimplified) derivation as their CSE program, one line per temporary."""
+    from .codegen import program
+
+    replacements, reduced, _ = program(eom)
+    ops = sum(__import__("sympy").count_ops(e) for e in [r for _, r in replacements] + reduced)
+    tau = (lambda i: f"\\tau_{{{i + 1}}}") if latex else (lambda i: f"τ{i + 1}")
+    out = [f"  ({eom.n} joints: the entries are not expanded; the torques after common-subexpression "
+           f"elimination, {ops} operations; .M, .gravity, ... give each term)"]
+    out += [f"  {show(lhs)} = {show(rhs)}" for lhs, rhs in replacements]
+    out += [f"  {tau(i)} = {show(e)}" for i, e in enumerate(reduced)]
+    return out
 
 
 def _bmatrix(rows):
@@ -76,8 +92,19 @@ def _clip_latex(s):
     return s if len(s) <= _LIMIT else f"\\text{{(an expression of {len(s)} characters)}}"
 
 
-def eom_latex(eom):
-    rows = [matrix_form_latex(eom)]
+def eom_latex(eom, steps=False):
+    rows = []
+    if steps:
+        le = eom.link_equations
+        for b in le.balances:
+            rows += [f"\\text{{link {b.link}:}}\\quad {b.force_latex}", f"\\qquad {b.moment_latex}"]
+        for e in le.eliminations:
+            rows += [f"\\text{{link {e.link}:}}\\quad {e.latex}",
+                     f"\\qquad \\tau_{{{e.link}}} = {_clip_latex(algebra.latex(e.tau))}"]
+    rows.append(matrix_form_latex(eom))
+    if not eom.simplified:
+        rows += [r.replace(" = ", " &= ", 1) for r in _program_lines(eom, algebra.latex, latex=True)[1:]]
+        return "\\begin{aligned}\n& " + " \\\\\n".join(rows) + "\n\\end{aligned}"
     for name, label, expr in eom.entries():
         rows.append(f"{_label_latex(label)} &= {_clip_latex(algebra.latex(expr))}")
     return "\\begin{aligned}\n& " + " \\\\\n".join(rows) + "\n\\end{aligned}"
@@ -98,6 +125,8 @@ def eom_markdown(eom, steps=False):
     lines += ["### Closed form", "", "$$" + matrix_form_latex(eom) + "$$", ""]
     if eom.pairs:
         lines += [f"Coriolis columns: {', '.join(f'({j + 1},{k + 1})' for j, k in eom.pairs)}.", ""]
+    if not eom.simplified:
+        return "\n".join(lines + ["```"] + _program_lines(eom, algebra.text) + ["```"]) + "\n"
     for name, label, expr in eom.entries():
         lines.append(f"- ${_label_latex(label)} = {_clip_latex(algebra.latex(expr))}$")
     return "\n".join(lines) + "\n"
