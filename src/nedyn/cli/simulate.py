@@ -1,0 +1,210 @@
+"""``nedyn simulate`` (the arm moving under gravity and given torques) and ``nedyn control`` (tracking a motion).
+
+Both write a CSV of the run, figures and an animation into ``--out``; they check every
+output path before computing anything and overwrite only with ``--force``.
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+from . import CLIError
+from ..io import check_writable, joint_columns, read_csv, save_figure
+from ..robot_io import load_robot
+
+
+def parse_vector(tokens, what, n):
+    """Numbers given as ``0.5,0`` or ``0.5 0`` (or both mixed) -> (n,) array; CLIError otherwise."""
+    text = " ".join(tokens if isinstance(tokens, (list, tuple)) else [tokens])
+    parts = [p for p in text.replace(",", " ").split() if p]
+    try:
+        values = np.array([float(p) for p in parts])
+    except ValueError:
+        raise CLIError(f"{what}: expected {n} numbers separated by commas, got {text!r}") from None
+    if values.shape != (n,) or not np.all(np.isfinite(values)):
+        raise CLIError(f"{what}: expected {n} finite numbers (one per joint), got {text!r}")
+    return values
+
+
+def parse_payload(text, what="--payload"):
+    """``m=5,com=0,0,0.1[,inertia=Ixx,Iyy,Izz[,Ixy,Ixz,Iyz]][,link=NAME]`` -> keyword arguments of Robot.with_payload."""
+    fields, key = {}, None
+    for token in (t.strip() for t in text.split(",")):
+        if "=" in token:
+            key, token = (s.strip() for s in token.split("=", 1))
+            if key not in ("m", "com", "inertia", "link"):
+                raise CLIError(f"{what}: unknown key {key!r} (expected m, com, inertia, link)")
+            if key in fields:
+                raise CLIError(f"{what}: {key} given twice")
+            fields[key] = []
+        if key is None:
+            raise CLIError(f"{what}: expected key=value pairs such as m=5,com=0,0,0.1, got {text!r}")
+        if token:
+            fields[key].append(token)
+    if "m" not in fields:
+        raise CLIError(f"{what}: the payload mass m=... is required")
+    try:
+        numbers = {k: [float(v) for v in vals] for k, vals in fields.items() if k != "link"}
+    except ValueError:
+        raise CLIError(f"{what}: values must be numbers, got {text!r}") from None
+    if len(numbers["m"]) != 1 or not numbers["m"][0] >= 0:
+        raise CLIError(f"{what}: m must be one non-negative number (kg)")
+    out = {"mass": numbers["m"][0], "com": np.zeros(3)}
+    if "com" in numbers:
+        if len(numbers["com"]) != 3:
+            raise CLIError(f"{what}: com needs 3 numbers (m, in the link's frame)")
+        out["com"] = np.array(numbers["com"])
+    if "inertia" in numbers:
+        vals = numbers["inertia"]
+        if len(vals) == 3:
+            out["inertia"] = np.diag(vals)
+        elif len(vals) == 6:
+            ixx, iyy, izz, ixy, ixz, iyz = vals
+            out["inertia"] = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
+        else:
+            raise CLIError(f"{what}: inertia needs 3 (principal) or 6 numbers (Ixx,Iyy,Izz,Ixy,Ixz,Iyz) in kg m^2")
+    if "link" in fields:
+        if len(fields["link"]) != 1:
+            raise CLIError(f"{what}: link takes one name")
+        out["link"] = fields["link"][0]
+    return out
+
+
+def _outputs(out_dir, names, force, animation):
+    paths = {name: os.path.join(out_dir, name) for name in names if animation or not name.endswith(".gif")}
+    check_writable(list(paths.values()), force)
+    return paths
+
+
+def _common(p):
+    p.add_argument("robot", metavar="ROBOT", help="'2r' (the lecture's arm), a URDF file, or a DH table (.toml/.yaml)")
+    p.add_argument("--duration", type=float, required=True, metavar="SECONDS", help="length of the run (s)")
+    p.add_argument("--dt", type=float, default=None, metavar="SECONDS",
+                   help="fixed-step mode: controller sampling period, torque held in between (default: adaptive)")
+    p.add_argument("--out", required=True, metavar="DIR", help="output folder")
+    p.add_argument("--force", action="store_true", help="overwrite existing files in DIR")
+    p.add_argument("--no-animation", action="store_true", help="skip the GIF animation (the slowest output)")
+
+
+def register(sub):
+    p = sub.add_parser("simulate", help="simulate the arm under gravity and optional joint torques",
+                       description="Integrate the forward dynamics from q0, qd0: passively under gravity, or with "
+                                   "joint torques from a CSV file (columns t, tau1..taun). Writes simulation.csv, "
+                                   "motion.png, torques.png and animation.gif into --out.")
+    _common(p)
+    p.add_argument("--q0", nargs="+", required=True, metavar="Q", help="initial joint positions, e.g. 0.5,0")
+    p.add_argument("--qd0", nargs="+", default=None, metavar="QD", help="initial joint velocities (default: rest)")
+    p.add_argument("--torque", metavar="FILE.csv", help="joint torques over time (t, tau1..taun), interpolated")
+    p.set_defaults(func=run_simulate)
+
+    p = sub.add_parser("control", help="track a motion to a goal with a model-based controller",
+                       description="Move from --from (default: zero) to --to along a quintic with computed-torque "
+                                   "(or PD + gravity) control. --payload adds a load to the simulated arm; "
+                                   "--model-payload adds one to the controller's model. Writes control.csv, "
+                                   "tracking.png, torques.png and animation.gif into --out and prints the peak "
+                                   "tracking error.")
+    _common(p)
+    p.add_argument("--to", nargs="+", required=True, metavar="Q_GOAL", help="goal joint positions, e.g. 1.0,-0.5")
+    p.add_argument("--from", dest="q_start", nargs="+", default=None, metavar="Q_START",
+                   help="start joint positions (default: zero)")
+    p.add_argument("--hold", type=float, default=0.5, metavar="SECONDS", help="time simulated after the motion")
+    p.add_argument("--payload", default=None, metavar="SPEC", help="load on the real arm: m=5,com=0,0,0.1"
+                   "[,inertia=Ixx,Iyy,Izz][,link=NAME] (kg, m in the link frame; default link: the last)")
+    p.add_argument("--model-payload", default=None, metavar="SPEC", help="load the controller's model knows")
+    p.add_argument("--controller", choices=("computed-torque", "pd-gravity"), default="computed-torque")
+    p.add_argument("--kp", type=float, default=100.0, help="position gain (default 100)")
+    p.add_argument("--kd", type=float, default=20.0, help="velocity gain (default 20)")
+    p.set_defaults(func=run_control)
+
+
+def _check_duration(args):
+    if not (np.isfinite(args.duration) and args.duration > 0):
+        raise CLIError(f"--duration: expected a positive number of seconds, got {args.duration}")
+    if args.dt is not None and not (np.isfinite(args.dt) and args.dt > 0):
+        raise CLIError(f"--dt: expected a positive sampling period, got {args.dt}")
+
+
+def _write_common(robot, result, paths, force, animate_name):
+    from ..plotting.core import plot_torques
+    from ..plotting.animation import animate_result
+
+    save_figure(plot_torques(robot, result.t, result.tau), paths["torques.png"], force)
+    if animate_name in paths and len(result.t) >= 2:
+        animate_result(robot, result, paths[animate_name], force=force)
+
+
+def _status_lines(result):
+    lines = [f"{len(result.t)} samples over {result.t[-1] if len(result.t) else 0:.3f} s"]
+    lines += [f"joint limit: {event}" for event in result.limit_events]
+    if not result.success:
+        lines.append(f"simulation FAILED at t={result.failure_time:.4g} s: {result.message}")
+    return lines
+
+
+def run_simulate(args):
+    from ..simulation import simulate, torque_profile
+    from ..plotting.tracking import plot_motion
+
+    _check_duration(args)
+    robot = load_robot(args.robot)
+    q0 = parse_vector(args.q0, "--q0", robot.n)
+    qd0 = parse_vector(args.qd0, "--qd0", robot.n) if args.qd0 else None
+    torque = None
+    if args.torque:
+        header, data = read_csv(args.torque)
+        if "t" not in header:
+            raise CLIError(f"{args.torque}:1: missing column 't' (time, s)")
+        (tau,) = joint_columns(args.torque, header, data, robot, prefixes=("tau",))
+        try:
+            torque = torque_profile(data[:, header.index("t")], tau)
+        except ValueError as exc:
+            raise CLIError(f"{args.torque}: {exc}") from None
+    paths = _outputs(args.out, ("simulation.csv", "motion.png", "torques.png", "animation.gif"), args.force,
+                     not args.no_animation)
+    result = simulate(robot, q0, qd0, args.duration, torque=torque, dt=args.dt)
+    result.to_csv(paths["simulation.csv"], force=args.force)
+    save_figure(plot_motion(result, f"{robot.name}: simulated motion"), paths["motion.png"], args.force)
+    _write_common(robot, result, paths, args.force, "animation.gif")
+    print(f"nedyn simulate: {robot.name}, {robot.n} joints, " + ("torques from " + args.torque if args.torque
+                                                                 else "passive under gravity"))
+    for line in _status_lines(result):
+        print("  " + line)
+    print(f"  final q = {np.array2string(result.q[-1], precision=4)}")
+    print(f"wrote {', '.join(sorted(paths.values()))}")
+    return 0 if result.success else 1
+
+
+def run_control(args):
+    from ..simulation import ComputedTorque, PDGravity, quintic, simulate
+    from ..plotting.tracking import plot_tracking
+
+    _check_duration(args)
+    if not (np.isfinite(args.hold) and args.hold >= 0):
+        raise CLIError(f"--hold: expected a non-negative number of seconds, got {args.hold}")
+    robot = load_robot(args.robot)
+    goal = parse_vector(args.to, "--to", robot.n)
+    start = parse_vector(args.q_start, "--from", robot.n) if args.q_start else np.zeros(robot.n)
+    plant = robot.with_payload(**parse_payload(args.payload)) if args.payload else robot
+    model = robot.with_payload(**parse_payload(args.model_payload, "--model-payload")) if args.model_payload else robot
+    kind = ComputedTorque if args.controller == "computed-torque" else PDGravity
+    controller = kind(model, args.kp, args.kd)
+    paths = _outputs(args.out, ("control.csv", "tracking.png", "torques.png", "animation.gif"), args.force,
+                     not args.no_animation)
+    result = simulate(plant, start, None, args.duration + args.hold, controller=controller,
+                      reference=quintic(start, goal, args.duration), dt=args.dt)
+    result.to_csv(paths["control.csv"], force=args.force)
+    save_figure(plot_tracking(result, robot, f"{robot.name}: {args.controller}"), paths["tracking.png"], args.force)
+    _write_common(plant, result, paths, args.force, "animation.gif")
+    print(f"nedyn control: {robot.name}, {args.controller} (kp={args.kp:g}, kd={args.kd:g})"
+          + (f", payload {args.payload}" if args.payload else "")
+          + (f", model payload {args.model_payload}" if args.model_payload else ""))
+    for line in _status_lines(result):
+        print("  " + line)
+    peak = result.peak_error()
+    units = ["rad" if b.joint_type == "revolute" else "m" for b in robot.bodies]
+    print("  peak tracking error: " + ", ".join(f"{name} {e:.3g} {u}" for name, e, u in
+                                                zip(robot.joint_names, peak, units)) + f" (max {peak.max():.3g})")
+    print(f"wrote {', '.join(sorted(paths.values()))}")
+    return 0 if result.success else 1

@@ -1,0 +1,80 @@
+"""The lecture's closing point, run: computed-torque control of the two-link arm, with and without a payload its model does not know.
+
+Used by ``nedyn lecture``: Newton-Euler inverse dynamics evaluated numerically, in the
+loop, is what model-based control needs; a load the model lacks shows up as tracking error,
+which is why the next lecture identifies the payload before the robot goes to work.
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+from ..builders import planar_2r
+from ..io import check_writable, save_figure
+from .controllers import ComputedTorque
+from .simulate import simulate
+from .trajectory import quintic
+
+KP, KD = 100.0, 20.0          # 1/s^2, 1/s: critically damped, natural frequency 10 rad/s
+MOTION = (np.array([-np.pi / 2, 0.0]), np.array([0.0, np.pi / 2]), 1.5)   # from, to (rad), seconds
+HOLD = 0.5                    # s simulated after the motion
+PAYLOAD = 1.0                 # kg at the tool point
+FILES = ("control_exact_model.csv", "control_unknown_payload.csv", "control_known_payload.csv",
+         "tracking_error.png")
+
+
+def lecture_section(out_dir, force=False, robot=None):
+    """Run the three cases, write their CSV files and the tracking-error figure, return the text to print.
+
+    Parameters
+    ----------
+    out_dir : str
+        Folder for the files (see ``FILES``); every target is checked before anything is written.
+    force : bool
+        Overwrite existing files.
+    robot : nedyn.Robot, optional
+        The arm (default: :func:`nedyn.planar_2r`); the payload sits at its ``tool`` frame.
+    """
+    from ..plotting.tracking import plot_tracking_errors
+
+    arm = planar_2r() if robot is None else robot
+    paths = [os.path.join(out_dir, name) for name in FILES]
+    check_writable(paths, force)
+    tool = arm.frame("tool")
+    loaded = arm.with_payload(PAYLOAD, np.asarray(tool.transform, dtype=float)[:3, 3], link=tool.body)
+    start, goal, duration = MOTION
+    traj = quintic(start, goal, duration)
+    cases = {
+        "exact model": (arm, arm),
+        f"unknown {PAYLOAD:g} kg payload": (loaded, arm),
+        "payload in the model": (loaded, loaded),
+    }
+    results = {}
+    for label, (plant, model) in cases.items():
+        results[label] = simulate(plant, start, None, duration + HOLD, controller=ComputedTorque(model, KP, KD),
+                                  reference=traj, output_dt=2e-3)
+    for path, res in zip(paths, results.values()):
+        res.to_csv(path, force=force)
+    fig = plot_tracking_errors(results, title=f"Computed torque on the 2R arm, {PAYLOAD:g} kg payload at the tool")
+    save_figure(fig, paths[-1], force=force)
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)
+    deg = np.degrees
+    lines = [
+        "Model-based control: computed torque  tau = ID_model(q, qd, qdd_ref + kd e' + kp e)",
+        f"  kp = {KP:g} 1/s^2, kd = {KD:g} 1/s; quintic from {deg(start).round(1).tolist()} deg "
+        f"to {deg(goal).round(1).tolist()} deg in {duration:g} s, then {HOLD:g} s held",
+    ]
+    width = max(len(label) for label in results)
+    for label, res in results.items():
+        peak = res.peak_error()
+        status = "" if res.success else f"  (FAILED at t={res.failure_time:.3g} s: {res.message})"
+        lines.append(f"  {label.ljust(width)}  peak |q_ref - q|: joint1 {deg(peak[0]):.3g} deg, "
+                     f"joint2 {deg(peak[1]):.3g} deg{status}")
+    lines.append("  A load the model does not know shows up as tracking error. "
+                 "Identifying the payload (next lecture) and adding it to the model restores tracking.")
+    lines.append("  wrote " + ", ".join(paths))
+    return "\n".join(lines)

@@ -1,0 +1,88 @@
+"""``nedyn simulate`` and ``nedyn control``: files written, the peak error printed, bad input in one line (exit 2)."""
+
+import numpy as np
+import pytest
+
+from nedyn.cli import main
+from nedyn.cli.simulate import parse_payload
+from nedyn.io import read_csv
+
+
+def test_simulate_passive_writes_csv_and_figures(tmp_path, capsys):
+    out = tmp_path / "run"
+    assert main(["simulate", "2r", "--duration", "0.5", "--q0", "0.5,0", "--out", str(out), "--no-animation"]) == 0
+    header, data = read_csv(str(out / "simulation.csv"))
+    assert header[:3] == ["t", "q1", "q2"]
+    np.testing.assert_allclose(data[0, 1:3], [0.5, 0.0])
+    assert data[-1, 0] == pytest.approx(0.5)
+    assert (out / "motion.png").stat().st_size > 0 and (out / "torques.png").stat().st_size > 0
+    assert "passive under gravity" in capsys.readouterr().out
+    # a second run refuses to overwrite, in one line, before computing anything
+    assert main(["simulate", "2r", "--duration", "0.5", "--q0", "0.5", "0", "--out", str(out), "--no-animation"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("nedyn: error:") and "--force" in err and err.count("\n") == 1
+
+
+def test_simulate_with_a_torque_file_holding_the_arm(tmp_path):
+    import nedyn
+
+    robot = nedyn.planar_2r()
+    q0 = np.array([0.3, 0.4])
+    g = nedyn.gravity_torques(robot, q0)
+    path = tmp_path / "tau.csv"
+    path.write_text(f"t,tau1,tau2\n0,{g[0]:.17g},{g[1]:.17g}\n1,{g[0]:.17g},{g[1]:.17g}\n")
+    out = tmp_path / "held"
+    assert main(["simulate", "2r", "--duration", "1", "--q0", "0.3,0.4", "--torque", str(path), "--out", str(out),
+                 "--no-animation"]) == 0
+    header, data = read_csv(str(out / "simulation.csv"))
+    np.testing.assert_allclose(data[:, 1:3], np.broadcast_to(q0, (len(data), 2)), atol=1e-9)   # held still
+
+
+def test_control_prints_peak_error_and_payload_makes_it_worse(tmp_path, capsys):
+    args = ["control", "2r", "--to", "0.8,-0.4", "--duration", "1", "--hold", "0.2", "--no-animation"]
+    assert main(args + ["--out", str(tmp_path / "a")]) == 0
+    exact = capsys.readouterr().out
+    assert main(args + ["--payload", "m=2,com=1,0,0", "--out", str(tmp_path / "b")]) == 0
+    loaded = capsys.readouterr().out
+    assert main(args + ["--payload", "m=2,com=1,0,0", "--model-payload", "m=2,com=1,0,0",
+                        "--out", str(tmp_path / "c")]) == 0
+    known = capsys.readouterr().out
+
+    def peak(text):
+        line = next(l for l in text.splitlines() if "peak tracking error" in l)
+        return float(line.rsplit("(max ", 1)[1].rstrip(")"))
+
+    assert peak(exact) < 1e-3 and peak(known) < 1e-3
+    assert peak(loaded) > 0.05
+    header, data = read_csv(str(tmp_path / "b" / "control.csv"))
+    assert "q_ref1" in header
+    assert (tmp_path / "b" / "tracking.png").exists()
+
+
+def test_control_writes_a_gif(tmp_path):
+    out = tmp_path / "gif"
+    assert main(["control", "2r", "--to", "0.5,0.5", "--duration", "0.3", "--hold", "0", "--out", str(out)]) == 0
+    data = (out / "animation.gif").read_bytes()
+    assert data[:6] in (b"GIF87a", b"GIF89a")
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["control", "2r", "--to", "1,2,3", "--duration", "1"], "--to: expected 2"),
+    (["control", "2r", "--to", "1,x", "--duration", "1"], "--to: expected 2 numbers"),
+    (["control", "2r", "--to", "1,2", "--duration", "-1"], "--duration"),
+    (["control", "2r", "--to", "1,2", "--duration", "1", "--payload", "com=0,0,0"], "mass m=... is required"),
+    (["control", "2r", "--to", "1,2", "--duration", "1", "--payload", "m=1,com=0,0"], "com needs 3"),
+    (["control", "2r", "--to", "1,2", "--duration", "1", "--payload", "m=1,link=nope"], "no body or joint"),
+    (["simulate", "2r", "--q0", "0,0", "--duration", "1", "--torque", "missing.csv"], "missing.csv"),
+])
+def test_bad_input_is_one_line_exit_2(tmp_path, capsys, argv, message):
+    assert main(argv + ["--out", str(tmp_path / "x"), "--no-animation"]) == 2
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1
+
+
+def test_parse_payload():
+    spec = parse_payload("m=5,com=0,0,0.1,inertia=0.1,0.2,0.3,link=link2")
+    assert spec["mass"] == 5.0 and spec["link"] == "link2"
+    np.testing.assert_allclose(spec["com"], [0, 0, 0.1])
+    np.testing.assert_allclose(spec["inertia"], np.diag([0.1, 0.2, 0.3]))
