@@ -10,9 +10,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .inputs import as_joint_array, broadcast_batch, fast_vector, raise_nonfinite
+from .inputs import as_joint_array, broadcast_batch, raise_nonfinite
 from .kernels import rne as _k
 
+_F64 = np.dtype(np.float64)
 _NO_FEXT = np.zeros((0, 6))
 _NO_LOADS = np.zeros((0, 6))
 _STATE_NAMES = ("q", "qd", "qdd", "f_ext")
@@ -76,16 +77,16 @@ def inverse_dynamics(robot, q, qd, qdd, f_ext=None, f_ext_frame="local"):
     -------
     tau : ndarray, shape (..., n)
     """
-    if f_ext is None:
+    if f_ext is None and type(q) is np.ndarray and type(qd) is np.ndarray and type(qdd) is np.ndarray \
+            and q.dtype is _F64 and qd.dtype is _F64 and qdd.dtype is _F64 and q.ndim == qd.ndim == qdd.ndim == 1:
+        # the common single call, kept lean: lengths and finiteness are checked in the kernel
         model = robot.compiled
-        n = model.ints.shape[0]
-        a, b, c = fast_vector(q, n), fast_vector(qd, n), fast_vector(qdd, n)
-        if a is not None and b is not None and c is not None:  # the common single call, kept lean
-            tau = np.empty(n)
-            status = _k.rne(model.ints, model.floats, model.gravity, a, b, c, _NO_FEXT, 0, tau, _NO_LOADS)
-            if status:
-                raise_nonfinite(status, _STATE_NAMES)
+        tau = np.empty(q.shape[0])
+        status = _k.rne_tau(model.ints, model.floats, model.gravity, q, qd, qdd, tau)
+        if status == _k.OK:
             return tau
+        if status != _k.BAD_SHAPE:
+            raise_nonfinite(status, _STATE_NAMES)
     return _run_rne(robot, q, qd, qdd, f_ext, f_ext_frame, None)[0]
 
 

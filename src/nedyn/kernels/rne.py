@@ -28,26 +28,36 @@ import numpy as np
 from numba import njit, prange
 
 from ..model import ROT, POS, AXIS, MASS, COM, INERTIA, VISCOUS, COULOMB, ARMATURE  # noqa: F401 (layout)
-from .vec3 import add, add_cross, add_mat_t_vec, add_matvec, axpy, cross, dot, matmul, matvec, scaled
+from .vec3 import load, load_mat, mm, mtv, mv, store, store_mat, vadd, vcross, vdot, vscale, vsub
 
 _R0, _P0, _U, _M, _C, _I = ROT.start, POS.start, AXIS.start, MASS, COM.start, INERTIA.start
 
-OK, BAD_Q, BAD_QD, BAD_QDD, BAD_FEXT = 0, 1, 2, 3, 4
+OK, BAD_Q, BAD_QD, BAD_QDD, BAD_FEXT, BAD_SHAPE = 0, 1, 2, 3, 4, 5
 
-_jit = dict(cache=True, nogil=True)
+# Fast-math without the no-NaN/no-Inf assumptions, which would let LLVM delete the finiteness checks.
+FASTMATH = {"contract", "reassoc", "nsz", "arcp", "afn"}
+_jit = dict(cache=True, nogil=True, fastmath=FASTMATH)
+# The per-body helpers and the passes are inlined into every entry point: a call boundary that
+# passes arrays costs reference-count traffic comparable to the arithmetic of a whole body.
+_inl = dict(_jit, inline="always")
 
 
 @njit(**_jit)
 def workspace(n):
-    """Scratch arrays for one sample: rotations, positions, and the per-body 3-vectors."""
-    rot = np.zeros((n + 1, 3, 3))      # parent <- child rotation at q (row 0 unused)
-    rot_w = np.zeros((n + 1, 3, 3))    # world <- body rotation
-    # p, p_w, w, wd, v, a, f, n, tmp; the passes use tmp rows 0-4 whatever n, hence at least 5 rows
-    vecs = np.zeros((9, max(n + 1, 5), 3))
+    """Scratch arrays for one sample, carved from one allocation (it is made once per call or chunk).
+
+    Returns (rot, rot_w, vecs): parent <- child rotations (n+1, 3, 3), world <- body rotations
+    (n+1, 3, 3), and the rows p, p_w, w, wd, v, a, f, n, tmp (9, max(n+1, 5), 3); row 0 is the base.
+    """
+    rows = max(n + 1, 5)   # the tmp rows are used as 5 scratch vectors whatever n
+    buf = np.zeros(18 * (n + 1) + 27 * rows)
+    rot = buf[:9 * (n + 1)].reshape((n + 1, 3, 3))
+    rot_w = buf[9 * (n + 1):18 * (n + 1)].reshape((n + 1, 3, 3))
+    vecs = buf[18 * (n + 1):].reshape((9, rows, 3))
     return rot, rot_w, vecs
 
 
-@njit(**_jit)
+@njit(**_inl)
 def _nonfinite(x):
     for v in x.flat:
         if not math.isfinite(v):
@@ -55,124 +65,156 @@ def _nonfinite(x):
     return False
 
 
+@njit(**_inl)
+def _turned_row(row, a, b, c, s):
+    """A row of R0 Rj for a rotation about coordinate axis e: entries a, b turn by (c, s), the third stays."""
+    new_a, new_b = c * row[a] + s * row[b], c * row[b] - s * row[a]
+    return (new_a if a == 0 else (new_b if b == 0 else row[0]),
+            new_a if a == 1 else (new_b if b == 1 else row[1]),
+            new_a if a == 2 else (new_b if b == 2 else row[2]))
+
+
+@njit(**_inl)
+def joint_motion(floats, jtype, i, qi):
+    """(R, p) of joint i at qi: R = R0 Rj(q) rotates child to parent axes; p = child's origin in the parent."""
+    r0 = ((floats[i, _R0], floats[i, _R0 + 1], floats[i, _R0 + 2]),
+          (floats[i, _R0 + 3], floats[i, _R0 + 4], floats[i, _R0 + 5]),
+          (floats[i, _R0 + 6], floats[i, _R0 + 7], floats[i, _R0 + 8]))
+    p0 = (floats[i, _P0], floats[i, _P0 + 1], floats[i, _P0 + 2])
+    ux, uy, uz = floats[i, _U], floats[i, _U + 1], floats[i, _U + 2]
+    if jtype != 0:         # prismatic: slide along u
+        return r0, vadd(p0, vscale(qi, mv(r0, (ux, uy, uz))))
+    c, s = math.cos(qi), math.sin(qi)
+    # about +x, +y or +z (most joints): two columns of R0 turn in their plane, the third stays
+    a = b = -1
+    if ux == 1.0 and uy == 0.0 and uz == 0.0:
+        a, b = 1, 2
+    elif ux == 0.0 and uy == 1.0 and uz == 0.0:
+        a, b = 2, 0
+    elif ux == 0.0 and uy == 0.0 and uz == 1.0:
+        a, b = 0, 1
+    if a >= 0:
+        return (_turned_row(r0[0], a, b, c, s), _turned_row(r0[1], a, b, c, s), _turned_row(r0[2], a, b, c, s)), p0
+    t = 1.0 - c            # Rodrigues' rotation about a general unit axis u by q
+    rj = ((t * ux * ux + c, t * ux * uy - s * uz, t * ux * uz + s * uy),
+          (t * ux * uy + s * uz, t * uy * uy + c, t * uy * uz - s * ux),
+          (t * ux * uz - s * uy, t * uy * uz + s * ux, t * uz * uz + c))
+    return mm(r0, rj), p0
+
+
 @njit(**_jit)
 def joint_transform(floats, jtype, i, qi, rot, p):
-    """rot = R0 Rj(q): parent <- child rotation; p = child's origin in parent coordinates."""
-    row = floats[i]
-    ux, uy, uz = row[_U], row[_U + 1], row[_U + 2]
-    if jtype == 0:
-        c, s = math.cos(qi), math.sin(qi)
-        t = 1.0 - c
-        rj = ((t * ux * ux + c, t * ux * uy - s * uz, t * ux * uz + s * uy),
-              (t * ux * uy + s * uz, t * uy * uy + c, t * uy * uz - s * ux),
-              (t * ux * uz - s * uy, t * uy * uz + s * ux, t * uz * uz + c))
-        for r in range(3):
-            for k in range(3):
-                rot[r, k] = (row[_R0 + 3 * r] * rj[0][k] + row[_R0 + 3 * r + 1] * rj[1][k]
-                             + row[_R0 + 3 * r + 2] * rj[2][k])
-            p[r] = row[_P0 + r]
-    else:
-        for r in range(3):
-            for k in range(3):
-                rot[r, k] = row[_R0 + 3 * r + k]
-            p[r] = row[_P0 + r] + (row[_R0 + 3 * r] * ux + row[_R0 + 3 * r + 1] * uy + row[_R0 + 3 * r + 2] * uz) * qi
+    """:func:`joint_motion` written into ``rot`` (3, 3) and ``p`` (3,)."""
+    r, pos = joint_motion(floats, jtype, i, qi)
+    for a in range(3):
+        p[a] = pos[a]
+        for b in range(3):
+            rot[a, b] = r[a][b]
 
 
-@njit(**_jit)
-def forward_pass(ints, floats, base_acc, q, qd, qdd, ws):
-    """Poses, angular velocity/acceleration and origin velocity/acceleration of every body."""
+@njit(**_inl)
+def forward_pass(ints, floats, base_acc, q, qd, qdd, ws, world=True):
+    """Poses, angular velocity/acceleration and origin velocity/acceleration of every body.
+
+    Fills ``ws``: rot[k] (parent <- child), rot_w[k] (world <- body), and in ``vecs`` the rows
+    p, p_w, w, wd, v, a (body-frame vectors except p (parent frame) and p_w (world)).
+    ``world=False`` skips what inverse dynamics does not need: world poses and linear velocities.
+    """
     rot, rot_w, vecs = ws
-    p, p_w, w, wd, v, a, tmp = vecs[0], vecs[1], vecs[2], vecs[3], vecs[4], vecs[5], vecs[8]
-    for r in range(3):
-        rot_w[0, r, :] = 0.0
-        rot_w[0, r, r] = 1.0
-        p_w[0, r] = w[0, r] = wd[0, r] = v[0, r] = 0.0
-        a[0, r] = base_acc[r]
+    p, p_w, w, wd, v, a = vecs[0], vecs[1], vecs[2], vecs[3], vecs[4], vecs[5]
+    zero = (0.0, 0.0, 0.0)
+    store_mat(rot_w, 0, ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0)))
+    for vec in (p_w, w, wd, v):
+        store(vec, 0, zero)
+    store(a, 0, (base_acc[0], base_acc[1], base_acc[2]))
     for i in range(ints.shape[0]):
         k, kp, jtype = i + 1, ints[i, 0] + 1, ints[i, 1]
-        u = floats[i, _U:_U + 3]
-        joint_transform(floats, jtype, i, q[i], rot[k], p[k])
-        # world pose: R_w = R_w,parent R ; p_w = p_w,parent + R_w,parent p
-        matmul(rot_w[kp], rot[k], rot_w[k])
-        scaled(1.0, p_w[kp], p_w[k])
-        add_matvec(rot_w[kp], p[k], p_w[k])
-        # a_i = R^T (a_p + wd_p x p + w_p x (w_p x p)); v_i = R^T (v_p + w_p x p)
-        cross(w[kp], p[k], tmp[0])
-        add(v[kp], tmp[0], tmp[1])
-        scaled(1.0, a[kp], tmp[2])
-        add_cross(wd[kp], p[k], tmp[2])
-        add_cross(w[kp], tmp[0], tmp[2])
-        for vec in (w, wd, v, a):
-            scaled(0.0, vec[k], vec[k])
-        add_mat_t_vec(rot[k], w[kp], w[k])
-        add_mat_t_vec(rot[k], wd[kp], wd[k])
-        add_mat_t_vec(rot[k], tmp[1], v[k])
-        add_mat_t_vec(rot[k], tmp[2], a[k])
-        scaled(qd[i], u, tmp[3])
-        if jtype == 0:      # revolute: w += u qd; wd += w x u qd + u qdd
-            axpy(1.0, tmp[3], w[k])
-            add_cross(w[k], tmp[3], wd[k])
-            axpy(qdd[i], u, wd[k])
-        else:               # prismatic: v += u qd; a += 2 w x u qd + u qdd
-            axpy(1.0, tmp[3], v[k])
-            cross(w[k], tmp[3], tmp[4])
-            axpy(2.0, tmp[4], a[k])
-            axpy(qdd[i], u, a[k])
+        u = (floats[i, _U], floats[i, _U + 1], floats[i, _U + 2])
+        r, pk = joint_motion(floats, jtype, i, q[i])
+        wp, wdp, rwp = load(w, kp), load(wd, kp), load_mat(rot_w, kp)
+        # v_i = R^T (v_p + w_p x p);  a_i = R^T (a_p + wd_p x p + w_p x (w_p x p))
+        w_x_p = vcross(wp, pk)
+        vk = mtv(r, vadd(load(v, kp), w_x_p)) if world else zero
+        ak = mtv(r, vadd(load(a, kp), vadd(vcross(wdp, pk), vcross(wp, w_x_p))))
+        wk, wdk = mtv(r, wp), mtv(r, wdp)
+        u_qd = vscale(qd[i], u)
+        if jtype == 0:      # revolute: w += u qd;  wd += w x u qd + u qdd
+            wk = vadd(wk, u_qd)
+            wdk = vadd(wdk, vadd(vcross(wk, u_qd), vscale(qdd[i], u)))
+        else:               # prismatic: v += u qd;  a += 2 w x u qd + u qdd
+            vk = vadd(vk, u_qd)
+            ak = vadd(ak, vadd(vscale(2.0, vcross(wk, u_qd)), vscale(qdd[i], u)))
+        store_mat(rot, k, r)
+        store(p, k, pk)
+        if world:
+            store_mat(rot_w, k, mm(rwp, r))
+            store(p_w, k, vadd(load(p_w, kp), mv(rwp, pk)))
+        store(w, k, wk)
+        store(wd, k, wdk)
+        store(v, k, vk)
+        store(a, k, ak)
+
+
+@njit(**_inl)
+def com_acc(floats, i, w, wd, a):
+    """a + wd x c + w x (w x c): acceleration of body i's centre of mass (tuples, body frame)."""
+    c = (floats[i, _C], floats[i, _C + 1], floats[i, _C + 2])
+    return vadd(a, vadd(vcross(wd, c), vcross(w, vcross(w, c))))
 
 
 @njit(**_jit)
 def com_acceleration(floats, i, w, wd, a, out, tmp):
-    """out = a + wd x c + w x (w x c): acceleration of body i's centre of mass, body frame."""
-    c = floats[i, _C:_C + 3]
-    cross(w, c, tmp)
-    scaled(1.0, a, out)
-    add_cross(wd, c, out)
-    add_cross(w, tmp, out)
+    """:func:`com_acc` on (3,) arrays, written into ``out`` (``tmp`` is unused, kept for callers)."""
+    acc = com_acc(floats, i, (w[0], w[1], w[2]), (wd[0], wd[1], wd[2]), (a[0], a[1], a[2]))
+    for r in range(3):
+        out[r] = acc[r]
 
 
-@njit(**_jit)
+@njit(**_inl)
+def inertia_of(floats, i):
+    """Body i's inertia about its centre of mass (tuple of rows, body frame)."""
+    row = floats[i]
+    return ((row[_I], row[_I + 1], row[_I + 2]), (row[_I + 3], row[_I + 4], row[_I + 5]),
+            (row[_I + 6], row[_I + 7], row[_I + 8]))
+
+
+@njit(**_inl)
 def backward_pass(ints, floats, q, qd, qdd, fext, fext_world, ws, tau):
-    """Joint wrenches f_i, n_i (about joint i's origin, joint i's frame) and joint torques tau."""
+    """Joint wrenches f_i, n_i (about joint i's origin, joint i's frame, rows f and n of ``ws``) and tau."""
     rot, rot_w, vecs = ws
-    p, w, wd, a, f, nm, tmp = vecs[0], vecs[2], vecs[3], vecs[5], vecs[6], vecs[7], vecs[8]
+    p, w, wd, a, f, nm = vecs[0], vecs[2], vecs[3], vecs[5], vecs[6], vecs[7]
     n = ints.shape[0]
     for i in range(n):
         k = i + 1
-        row = floats[i]
-        inertia = row[_I:_I + 9].reshape((3, 3))
-        # f = m a_c ; n = I_c wd + w x I_c w + c x f
-        com_acceleration(floats, i, w[k], wd[k], a[k], tmp[0], tmp[1])
-        scaled(row[_M], tmp[0], f[k])
-        matvec(inertia, w[k], tmp[1])
-        matvec(inertia, wd[k], nm[k])
-        add_cross(w[k], tmp[1], nm[k])
-        add_cross(row[_C:_C + 3], f[k], nm[k])
+        wk, wdk = load(w, k), load(wd, k)
+        c = (floats[i, _C], floats[i, _C + 1], floats[i, _C + 2])
+        inertia = inertia_of(floats, i)
+        # f = m a_c ;  n = I_c wd + w x I_c w + c x f
+        fk = vscale(floats[i, _M], com_acc(floats, i, wk, wdk, load(a, k)))
+        nk = vadd(mv(inertia, wdk), vadd(vcross(wk, mv(inertia, wk)), vcross(c, fk)))
         if fext.shape[0] > 0:   # the environment's wrench on the body is not the parent's
+            fe, ne = (fext[i, 0], fext[i, 1], fext[i, 2]), (fext[i, 3], fext[i, 4], fext[i, 5])
             if fext_world:
-                scaled(0.0, tmp[2], tmp[2])
-                scaled(0.0, tmp[3], tmp[3])
-                add_mat_t_vec(rot_w[k], fext[i, 0:3], tmp[2])
-                add_mat_t_vec(rot_w[k], fext[i, 3:6], tmp[3])
-            else:
-                scaled(1.0, fext[i, 0:3], tmp[2])
-                scaled(1.0, fext[i, 3:6], tmp[3])
-            axpy(-1.0, tmp[2], f[k])
-            axpy(-1.0, tmp[3], nm[k])
+                rw = load_mat(rot_w, k)
+                fe, ne = mtv(rw, fe), mtv(rw, ne)
+            fk, nk = vsub(fk, fe), vsub(nk, ne)
+        store(f, k, fk)
+        store(nm, k, nk)
     for i in range(n - 1, -1, -1):
         k, kp = i + 1, ints[i, 0] + 1
-        row = floats[i]
-        u = row[_U:_U + 3]
-        tau[i] = dot(u, nm[k]) if ints[i, 1] == 0 else dot(u, f[k])
-        tau[i] += row[VISCOUS] * qd[i] + row[COULOMB] * np.sign(qd[i]) + row[ARMATURE] * qdd[i]
+        u = (floats[i, _U], floats[i, _U + 1], floats[i, _U + 2])
+        fk, nk = load(f, k), load(nm, k)
+        tau[i] = vdot(u, nk) if ints[i, 1] == 0 else vdot(u, fk)
+        tau[i] += floats[i, VISCOUS] * qd[i] + floats[i, COULOMB] * np.sign(qd[i]) + floats[i, ARMATURE] * qdd[i]
         if kp > 0:
-            # the parent carries this body: f_p += R f ; n_p += R n + p x (R f)
-            matvec(rot[k], f[k], tmp[0])
-            axpy(1.0, tmp[0], f[kp])
-            add_matvec(rot[k], nm[k], nm[kp])
-            add_cross(p[k], tmp[0], nm[kp])
+            # the parent carries this body: f_p += R f ;  n_p += R n + p x (R f)
+            r = load_mat(rot, k)
+            f_parent = mv(r, fk)
+            store(f, kp, vadd(load(f, kp), f_parent))
+            store(nm, kp, vadd(load(nm, kp), vadd(mv(r, nk), vcross(load(p, k), f_parent))))
 
 
-@njit(**_jit)
+@njit(**_inl)
 def check_inputs(q, qd, qdd, fext):
     if _nonfinite(q):
         return BAD_Q
@@ -185,23 +227,25 @@ def check_inputs(q, qd, qdd, fext):
     return OK
 
 
-@njit(**_jit)
+@njit(**_inl)
 def rne_sample(ints, floats, gravity, q, qd, qdd, fext, fext_world, ws, tau, loads, loads_world):
     """One state: tau (n,) and, when ``loads`` has rows, the joint wrenches (n, 6) = (force, moment)."""
     status = check_inputs(q, qd, qdd, fext)
     if status != OK:
         return status
-    forward_pass(ints, floats, -gravity, q, qd, qdd, ws)
+    base_acc = (-gravity[0], -gravity[1], -gravity[2])   # the base accelerates up at -g: gravity for free
+    forward_pass(ints, floats, base_acc, q, qd, qdd, ws, fext_world or loads_world)
     backward_pass(ints, floats, q, qd, qdd, fext, fext_world, ws, tau)
     if loads.shape[0] > 0:
         rot_w, f, nm = ws[1], ws[2][6], ws[2][7]
         for i in range(ints.shape[0]):
+            fk, nk = load(f, i + 1), load(nm, i + 1)
             if loads_world:
-                matvec(rot_w[i + 1], f[i + 1], loads[i, 0:3])
-                matvec(rot_w[i + 1], nm[i + 1], loads[i, 3:6])
-            else:
-                scaled(1.0, f[i + 1], loads[i, 0:3])
-                scaled(1.0, nm[i + 1], loads[i, 3:6])
+                rw = load_mat(rot_w, i + 1)
+                fk, nk = mv(rw, fk), mv(rw, nk)
+            for r in range(3):
+                loads[i, r] = fk[r]
+                loads[i, 3 + r] = nk[r]
     return OK
 
 
@@ -210,6 +254,19 @@ def rne(ints, floats, gravity, q, qd, qdd, fext, opts, tau, loads):
     """Single-sample entry point.  ``opts``: bit 0 external wrenches in world axes, bit 1 loads in world axes."""
     ws = workspace(ints.shape[0])
     return rne_sample(ints, floats, gravity, q, qd, qdd, fext, opts & 1, ws, tau, loads, opts & 2)
+
+
+@njit(**_jit)
+def rne_tau(ints, floats, gravity, q, qd, qdd, tau):
+    """Lean single-sample entry for the common call (no external wrench, torques only).
+
+    The Python side checks only that q, qd, qdd are 1-D float arrays; their lengths are
+    checked here (BAD_SHAPE sends the caller to the slow path, which names the argument)."""
+    n = ints.shape[0]
+    if q.shape[0] != n or qd.shape[0] != n or qdd.shape[0] != n or tau.shape[0] != n:
+        return BAD_SHAPE
+    ws = workspace(n)
+    return rne_sample(ints, floats, gravity, q, qd, qdd, ws[2][0, :0, :], 0, ws, tau, ws[2][0, :0, :], 0)
 
 
 @njit(**_jit)
@@ -225,6 +282,20 @@ def chunks(count):
     return bounds
 
 
+@njit(**_jit)
+def rne_range(ints, floats, gravity, q, qd, qdd, fext, opts, tau, loads, start, stop):
+    """Samples start..stop-1 in one thread with one workspace; returns (status, first bad sample)."""
+    ws = workspace(ints.shape[0])
+    no_rows = ws[2][0, :0, :]
+    for s in range(start, stop):
+        fe = fext[s] if fext.shape[0] > 0 else no_rows
+        ld = loads[s] if loads.shape[0] > 0 else no_rows
+        status = rne_sample(ints, floats, gravity, q[s], qd[s], qdd[s], fe, opts & 1, ws, tau[s], ld, opts & 2)
+        if status != OK:
+            return status, s
+    return OK, 0
+
+
 @njit(parallel=True, **_jit)
 def rne_batch(ints, floats, gravity, q, qd, qdd, fext, opts, tau, loads):
     """Batched entry point over samples (rows of q, qd, qdd, tau; fext and loads may have 0 rows).
@@ -233,46 +304,48 @@ def rne_batch(ints, floats, gravity, q, qd, qdd, fext, opts, tau, loads):
     bounds = chunks(q.shape[0])
     status = np.zeros(bounds.shape[0] - 1, dtype=np.int64)
     where = np.zeros(bounds.shape[0] - 1, dtype=np.int64)
-    no_fext = np.zeros((0, 6))
-    no_loads = np.zeros((0, 6))
     for c in prange(bounds.shape[0] - 1):
-        ws = workspace(ints.shape[0])
-        for s in range(bounds[c], bounds[c + 1]):
-            fe = fext[s] if fext.shape[0] > 0 else no_fext
-            ld = loads[s] if loads.shape[0] > 0 else no_loads
-            st = rne_sample(ints, floats, gravity, q[s], qd[s], qdd[s], fe, opts & 1, ws, tau[s], ld, opts & 2)
-            if st != OK:
-                status[c], where[c] = st, s
-                break
+        status[c], where[c] = rne_range(ints, floats, gravity, q, qd, qdd, fext, opts, tau, loads,
+                                        bounds[c], bounds[c + 1])
     for c in range(status.shape[0]):
         if status[c] != OK:
             return status[c], where[c]
     return OK, 0
 
 
+@njit(**_jit)
+def kinematics_range(ints, floats, q, qd, qdd, out, start, stop):
+    """Samples start..stop-1 of :func:`kinematics_batch`; returns 1 if an input was not finite."""
+    ws = workspace(ints.shape[0])
+    rot_w, vecs = ws[1], ws[2]
+    zero = (0.0, 0.0, 0.0)
+    for s in range(start, stop):
+        if check_inputs(q[s], qd[s], qdd[s], vecs[0, :0, :]) != OK:
+            return 1
+        forward_pass(ints, floats, zero, q[s], qd[s], qdd[s], ws)
+        for i in range(ints.shape[0]):
+            k = i + 1
+            for r in range(3):
+                for col in range(3):
+                    out[s, i, 3 * r + col] = rot_w[k, r, col]
+            acc_c = com_acc(floats, i, load(vecs[2], k), load(vecs[3], k), load(vecs[5], k))
+            for r in range(3):
+                out[s, i, 9 + r] = vecs[1, k, r]
+                out[s, i, 12 + r] = vecs[2, k, r]
+                out[s, i, 15 + r] = vecs[3, k, r]
+                out[s, i, 18 + r] = vecs[4, k, r]
+                out[s, i, 21 + r] = vecs[5, k, r]
+                out[s, i, 24 + r] = acc_c[r]
+    return 0
+
+
 @njit(parallel=True, **_jit)
 def kinematics_batch(ints, floats, q, qd, qdd, out):
-    """Per-body kinematics without gravity: out[s, i] = (R_w (9), p_w, w, wd, v, a, a_c), local frame vectors."""
+    """Per-body kinematics without gravity: out[s, i] = (R_w (9), p_w, w, wd, v, a, a_c), local frame vectors.
+
+    Returns the number of chunks that met a non-finite input."""
     bounds = chunks(q.shape[0])
-    zero = np.zeros(3)
     bad = np.zeros(bounds.shape[0] - 1, dtype=np.int64)
     for c in prange(bounds.shape[0] - 1):
-        ws = workspace(ints.shape[0])
-        tmp = np.zeros(3)
-        for s in range(bounds[c], bounds[c + 1]):
-            if check_inputs(q[s], qd[s], qdd[s], zero[:0]) != OK:
-                bad[c] = 1
-                continue
-            forward_pass(ints, floats, zero, q[s], qd[s], qdd[s], ws)
-            rot_w, vecs = ws[1], ws[2]
-            for i in range(ints.shape[0]):
-                k = i + 1
-                o = out[s, i]
-                o[0:9] = rot_w[k].ravel()
-                o[9:12] = vecs[1, k]
-                o[12:15] = vecs[2, k]
-                o[15:18] = vecs[3, k]
-                o[18:21] = vecs[4, k]
-                o[21:24] = vecs[5, k]
-                com_acceleration(floats, i, vecs[2, k], vecs[3, k], vecs[5, k], o[24:27], tmp)
+        bad[c] = kinematics_range(ints, floats, q, qd, qdd, out, bounds[c], bounds[c + 1])
     return bad.sum()
