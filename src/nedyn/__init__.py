@@ -9,6 +9,7 @@ from .errors import ModelError
 from .model import Body, Frame, Robot
 from .builders import DHLink, from_dh, planar_2r
 from .urdf import from_urdf
+from .robot_io import from_dh_file, load_robot
 from .dynamics import (JointLoads, LinkKinematics, body_poses, external_wrench, frame_pose, inverse_dynamics,
                        joint_loads, link_kinematics)
 from .terms import (coriolis_matrix, gravity_torques, jacobian, kinetic_energy, mass_matrix, nonlinear_effects,
@@ -20,7 +21,7 @@ from .simulation import (ComputedTorque, PDGravity, SimulationResult, quintic, s
 __version__ = "0.1.0"
 
 __all__ = [
-    "ModelError", "Body", "Frame", "Robot", "DHLink", "from_dh", "planar_2r", "from_urdf",
+    "ModelError", "Body", "Frame", "Robot", "DHLink", "from_dh", "planar_2r", "from_urdf", "from_dh_file", "load_robot",
     "JointLoads", "LinkKinematics", "body_poses", "external_wrench", "frame_pose", "inverse_dynamics",
     "joint_loads", "link_kinematics",
     "coriolis_matrix", "gravity_torques", "jacobian", "kinetic_energy", "mass_matrix", "nonlinear_effects",
