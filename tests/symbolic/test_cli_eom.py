@@ -24,7 +24,7 @@ def test_eom_text_with_steps(capsys):
 @pytest.mark.parametrize("fmt, marker", [("latex", "\\begin{aligned}"), ("markdown", "### Closed form")])
 def test_eom_formats(capsys, fmt, marker):
     status, out, _ = run(capsys, "eom", "--method", "lagrange", "--format", fmt)
-    assert status == 0 and marker in out and "Lagrange-Euler" in out or marker in out
+    assert status == 0 and marker in out and "cos" in out
 
 
 def test_check_match_and_mismatch(capsys):

@@ -194,3 +194,14 @@ def test_outputs(ne):
     assert ne._repr_latex_().startswith("$$")
     md = ne.markdown(steps=True)
     assert "### Closed form" in md and "$$" in md and "link 2" in md
+
+
+def test_lecture_section():
+    from nedyn.symbolic.lecture import lecture_section
+
+    text = lecture_section()
+    assert "f_{0,1} - f_{1,2} + m1 g - m1 v̇_c1 = 0" in text                     # per-link balances
+    assert "τ1 - τ2 - r_{0,c1} × m1 v̇_c1" in text                                # elimination
+    assert "H12 = I2 + l1*lc2*m2*cos(θ2) + lc2**2*m2" in text                     # closed form
+    assert "the two methods agree: True" in text and "DIFFERENT" not in text
+    assert text.count("-> WRONG") == 2 and text.count("-> match") == 2            # the slide's I11 and I12

@@ -79,6 +79,8 @@ class LinkEquations:
                 if key != "link":
                     lines.append(f"  {key}{k['link']} = {_vec_text(value)}")
         lines.append("Eliminating the reaction forces, from the tip to the base:")
+        if self.eliminations and self.eliminations[0].planar:
+            lines.append("  (a planar arm: every reaction moment is n_{i-1,i} = (0, 0, τi), as the lecture writes)")
         for e in self.eliminations:
             lines.append(f"  link {e.link}:  {e.text}")
             lines.append(f"           τ{e.link} = {_clip(algebra.text(e.tau))}")

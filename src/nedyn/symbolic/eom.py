@@ -246,7 +246,7 @@ class EquationsOfMotion:
 
     # --- output -------------------------------------------------------------------------------
     def entries(self):
-        """(label, plain label, expression) for every term in textbook order (H, h, c, gamma)."""
+        """(term name, label, (i, k), expression) for every term in textbook order (H, h, c, gamma)."""
         out = []
         n = self.n
         for name, sym, (rows, cols) in (("M", "H", (n, n)), ("centripetal", "h", (n, n)),
@@ -257,7 +257,7 @@ class EquationsOfMotion:
                     if name == "M" and k < i:
                         continue        # symmetric
                     label = f"{sym}{i + 1}" if cols == 1 and name == "gravity" else f"{sym}{i + 1}{k + 1}"
-                    out.append((name, label, matrix[i, k]))
+                    out.append((name, label, (i, k), matrix[i, k]))
         return out
 
     def text(self, steps=False):

@@ -40,7 +40,7 @@ def eom_text(eom, steps=False):
     lines += ["Closed form:", "  " + matrix_form_text(eom), ""]
     if not eom.simplified:
         return "\n".join(lines + _program_lines(eom, algebra.text))
-    for name, label, expr in eom.entries():
+    for name, label, _, expr in eom.entries():
         lines.append(f"  {label} = {_clip(algebra.text(expr))}")
     if any(f != 0 for f in eom.friction):
         for i, f in enumerate(eom.friction):
@@ -105,7 +105,7 @@ def eom_latex(eom, steps=False):
     if not eom.simplified:
         rows += [r.replace(" = ", " &= ", 1) for r in _program_lines(eom, algebra.latex, latex=True)[1:]]
         return "\\begin{aligned}\n& " + " \\\\\n".join(rows) + "\n\\end{aligned}"
-    for name, label, expr in eom.entries():
+    for name, label, _, expr in eom.entries():
         rows.append(f"{_label_latex(label)} &= {_clip_latex(algebra.latex(expr))}")
     return "\\begin{aligned}\n& " + " \\\\\n".join(rows) + "\n\\end{aligned}"
 
@@ -127,6 +127,6 @@ def eom_markdown(eom, steps=False):
         lines += [f"Coriolis columns: {', '.join(f'({j + 1},{k + 1})' for j, k in eom.pairs)}.", ""]
     if not eom.simplified:
         return "\n".join(lines + ["```"] + _program_lines(eom, algebra.text) + ["```"]) + "\n"
-    for name, label, expr in eom.entries():
+    for name, label, _, expr in eom.entries():
         lines.append(f"- ${_label_latex(label)} = {_clip_latex(algebra.latex(expr))}$")
     return "\n".join(lines) + "\n"
