@@ -1,0 +1,16 @@
+"""Identification of inertial parameters: the regressor, identifiability, excitation, payload calibration.
+
+* :func:`regressor`, :func:`inertial_parameters`: the dynamics in linear form tau = Y pi.
+* :func:`base_parameters`: which combinations of pi the joint torques determine.
+* :func:`excitation_trajectory`: a periodic motion that excites a payload well.
+* :func:`identify_payload`: a load's mass, centre of mass and inertia from logged q and tau.
+"""
+
+from .regressor import inertial_parameters, parameter_names, regressor
+from .base_parameters import BaseParameters, base_parameters
+from .excitation import FourierTrajectory, excitation_trajectory
+from .payload import IdentificationWarning, PayloadEstimate, identify_payload
+
+__all__ = ["regressor", "inertial_parameters", "parameter_names", "BaseParameters", "base_parameters",
+           "FourierTrajectory", "excitation_trajectory", "IdentificationWarning", "PayloadEstimate",
+           "identify_payload"]

@@ -1,0 +1,90 @@
+"""The joint torque regressor and the inertial parameter vector (linear form of the dynamics).
+
+tau = Y(q, qd, qdd) pi, with ten parameters per body in Pinocchio's order
+[m, m cx, m cy, m cz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz]: mass (kg), first moment m c (kg m, body
+frame) and inertia about the body frame's origin (kg m^2, body-frame axes); optionally two
+friction parameters per joint (viscous, Coulomb) after all bodies.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..dynamics import _STATE_NAMES
+from ..inputs import as_joint_array, broadcast_batch, raise_nonfinite
+from ..kernels import regressor as _k
+from ..spatial import parallel_axis
+
+PARAMETERS = ("m", "mx", "my", "mz", "ixx", "ixy", "iyy", "ixz", "iyz", "izz")
+# (row, col) of the inertia entries 4..9 in the 3x3 matrix
+INERTIA_INDEX = ((0, 0), (0, 1), (1, 1), (0, 2), (1, 2), (2, 2))
+
+
+def regressor(robot, q, qd, qdd, friction=False):
+    """Joint torque regressor: tau = Y pi.
+
+    Parameters
+    ----------
+    robot : nedyn.Robot
+        Only its kinematics (joint placements, axes, gravity) enter Y.
+    q, qd, qdd : array_like, shape (n,) or (..., n)
+        Joint positions (rad, m), velocities and accelerations; leading shapes broadcast.
+    friction : bool
+        Append 2 n friction columns: viscous ``qd_i`` then Coulomb ``sign(qd_i)`` for each joint.
+
+    Returns
+    -------
+    Y : ndarray, shape (..., n, 10 n) or (..., n, 12 n)
+        Columns ``10 j .. 10 j + 9`` belong to body ``j``, ordered as :func:`inertial_parameters`.
+        Armature is not a column (add ``armature * qdd`` separately, or set it to zero).
+    """
+    model = robot.compiled
+    n = model.n
+    arrays = [as_joint_array(x, nm, n) for x, nm in ((q, "q"), (qd, "qd"), (qdd, "qdd"))]
+    batch, flat = broadcast_batch(arrays, _STATE_NAMES[:3], [(n,)] * 3)
+    cols = 10 * n + (2 * n if friction else 0)
+    Y = np.empty((flat[0].shape[0], n, cols))
+    status, sample = _k.regressor_batch(model.ints, model.floats, model.gravity, flat[0], flat[1], flat[2],
+                                        bool(friction), Y)
+    if status:
+        raise_nonfinite(status, _STATE_NAMES, sample, batch if batch else None)
+    return Y.reshape(batch + (n, cols))
+
+
+def body_parameters(mass, com, inertia):
+    """Ten-vector [m, m c, I_O] of one rigid body from its mass, centre of mass and inertia about the centre of mass."""
+    com = np.asarray(com, dtype=float).reshape(3)
+    inertia_o = parallel_axis(np.asarray(inertia, dtype=float).reshape(3, 3), mass, com)
+    return np.concatenate([[mass], mass * com, [inertia_o[r, c] for r, c in INERTIA_INDEX]])
+
+
+def inertia_matrix(pi10):
+    """The symmetric 3x3 inertia (about the body origin) held in entries 4..9 of a ten-vector."""
+    out = np.empty((3, 3))
+    for k, (r, c) in enumerate(INERTIA_INDEX):
+        out[r, c] = out[c, r] = pi10[4 + k]
+    return out
+
+
+def inertial_parameters(robot, friction=False):
+    """The parameter vector pi with ``tau = regressor(robot, ...) @ pi`` (armature aside).
+
+    Returns
+    -------
+    pi : ndarray (10 n,) or (12 n,)
+        Per body [m, m cx, m cy, m cz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz] (kg, kg m, kg m^2; inertia
+        about the body frame's origin, body-frame axes); with ``friction``, then the viscous
+        (N m s/rad) and Coulomb (N m) coefficients of every joint.
+    """
+    pi = [body_parameters(b.mass, b.com, b.inertia) for b in robot.bodies]
+    if friction:
+        pi += [np.array([b.viscous for b in robot.bodies]), np.array([b.coulomb for b in robot.bodies])]
+    return np.concatenate(pi)
+
+
+def parameter_names(robot, friction=False):
+    """Names of the entries of :func:`inertial_parameters`: ``m1, mx1, ..., izz1, m2, ...`` (1-based body index)."""
+    names = [f"{p}{j}" for j in range(1, robot.n + 1) for p in PARAMETERS]
+    if friction:
+        names += [f"fv{i}" for i in range(1, robot.n + 1)] + [f"fc{i}" for i in range(1, robot.n + 1)]
+    return names
