@@ -9,6 +9,7 @@ a value as an extra scalar argument, in name order.
 from __future__ import annotations
 
 import keyword
+import math
 
 import numpy as np
 import sympy as sp
@@ -118,7 +119,7 @@ def to_function(eom, parameter_values):
     """A numba-compiled ``tau = f(q, qd, qdd)``: ``(n,)`` or ``(..., n)`` in, the same shape out."""
     from numba import njit, prange
 
-    from ..inputs import as_joint_array, broadcast_batch
+    from ..inputs import as_joint_array, broadcast_batch, fast_vector
 
     _, _, free = program(eom, parameter_values)
     if free:
@@ -136,6 +137,11 @@ def to_function(eom, parameter_values):
     n = eom.n
 
     def tau(q, qd, qdd):
+        a, b, c = fast_vector(q, n), fast_vector(qd, n), fast_vector(qdd, n)
+        if a is not None and b is not None and c is not None:     # the common single call, kept lean
+            out = scalar(a, b, c, np.empty(n))
+            if math.isfinite(out.sum()):
+                return out
         arrays = [as_joint_array(x, nm, n) for x, nm in ((q, "q"), (qd, "qd"), (qdd, "qdd"))]
         for arr, nm in zip(arrays, ("q", "qd", "qdd")):
             if not np.all(np.isfinite(arr)):
