@@ -28,3 +28,12 @@ __all__ = [
     "potential_energy", "forward_dynamics", "ComputedTorque", "PDGravity", "SimulationResult", "quintic",
     "simulate", "spline", "torque_profile",
 ]
+
+
+def __getattr__(name):
+    # nedyn.symbolic imports SymPy, so it loads on first use: `import nedyn` stays light.
+    if name == "symbolic":
+        import importlib
+
+        return importlib.import_module(".symbolic", __name__)
+    raise AttributeError(f"module 'nedyn' has no attribute {name!r}")
