@@ -87,3 +87,17 @@ def test_external_force_at_the_tip_by_hand(arm):
     tau = nedyn.inverse_dynamics(arm, [0, 0], [0, 0], [0, 0], f_ext=f_ext, f_ext_frame="world")
     base = nedyn.inverse_dynamics(arm, [0, 0], [0, 0], [0, 0])
     np.testing.assert_allclose(tau - base, [2 * F, F], rtol=1e-12)
+
+
+def test_overflow_is_reported_not_returned(arm):
+    with pytest.raises(ValueError, match="overflowed to a non-finite torque"):
+        nedyn.inverse_dynamics(arm, np.zeros(2), np.array([1e200, 0.0]), np.zeros(2))
+    with pytest.raises(ValueError, match=r"overflowed to a non-finite torque at batch index \(1,\)"):
+        nedyn.joint_loads(arm, np.zeros((2, 2)), np.array([[0.0, 0.0], [1e200, 0.0]]), np.zeros(2))
+
+
+def test_nonfinite_in_a_massless_chain_is_still_caught():
+    """0 * NaN is NaN: a NaN on a joint carrying nothing still reaches a torque."""
+    robot = nedyn.planar_2r(m2=0.0, I2=0.0)
+    with pytest.raises(ValueError, match="^qdd contains NaN"):
+        nedyn.inverse_dynamics(robot, np.zeros(2), np.zeros(2), np.array([0.0, np.nan]))

@@ -52,8 +52,17 @@ def _run_rne(robot, q, qd, qdd, f_ext, f_ext_frame, loads_frame):
         status, sample = _k.rne_batch(model.ints, model.floats, model.gravity, flat[0], flat[1], flat[2],
                                       fext, opts, tau, loads)
     if status:
-        raise_nonfinite(status, _STATE_NAMES, sample, batch)
+        _raise_bad_result(flat if f_ext is not None else flat[:3], sample, batch)
     return tau.reshape(batch + (n,)), (loads.reshape(batch + (n, 6)) if loads_frame else None)
+
+
+def _raise_bad_result(flat, sample, batch):
+    """A torque came out non-finite at ``sample``: name the non-finite input, or report overflow."""
+    for name, arr in zip(_STATE_NAMES, flat):
+        if not np.all(np.isfinite(arr[sample])):
+            raise_nonfinite(_STATE_NAMES.index(name) + 1, _STATE_NAMES, sample, batch)
+    where = f" at batch index {tuple(int(i) for i in np.unravel_index(sample, batch))}" if batch else ""
+    raise ValueError(f"inverse dynamics overflowed to a non-finite torque{where}: inputs too large for double precision")
 
 
 def inverse_dynamics(robot, q, qd, qdd, f_ext=None, f_ext_frame="local"):
@@ -86,7 +95,7 @@ def inverse_dynamics(robot, q, qd, qdd, f_ext=None, f_ext_frame="local"):
         if status == _k.OK:
             return tau
         if status != _k.BAD_SHAPE:
-            raise_nonfinite(status, _STATE_NAMES)
+            _raise_bad_result([q[None], qd[None], qdd[None]], 0, ())
     return _run_rne(robot, q, qd, qdd, f_ext, f_ext_frame, None)[0]
 
 

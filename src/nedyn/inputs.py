@@ -36,6 +36,8 @@ def broadcast_batch(arrays, names, trailing):
 
     ``trailing[k]`` is the per-sample shape of array k (``(n,)`` for states, ``(n, 6)`` for wrenches).
     """
+    if all(a.ndim == len(t) for a, t in zip(arrays, trailing)):   # one sample: no broadcasting to do
+        return (), [np.ascontiguousarray(a)[None] for a in arrays]
     leads = [a.shape[: a.ndim - len(t)] for a, t in zip(arrays, trailing)]
     try:
         batch = np.broadcast_shapes(*leads)

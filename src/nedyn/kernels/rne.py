@@ -32,7 +32,7 @@ from .vec3 import load, load_mat, mm, mtv, mv, store, store_mat, vadd, vcross, v
 
 _R0, _P0, _U, _M, _C, _I = ROT.start, POS.start, AXIS.start, MASS, COM.start, INERTIA.start
 
-OK, BAD_Q, BAD_QD, BAD_QDD, BAD_FEXT, BAD_SHAPE = 0, 1, 2, 3, 4, 5
+OK, BAD_Q, BAD_QD, BAD_QDD, BAD_FEXT, BAD_SHAPE, BAD_RESULT = 0, 1, 2, 3, 4, 5, 6
 
 # Fast-math without the no-NaN/no-Inf assumptions, which would let LLVM delete the finiteness checks.
 FASTMATH = {"contract", "reassoc", "nsz", "arcp", "afn"}
@@ -229,13 +229,18 @@ def check_inputs(q, qd, qdd, fext):
 
 @njit(**_inl)
 def rne_sample(ints, floats, gravity, q, qd, qdd, fext, fext_world, ws, tau, loads, loads_world):
-    """One state: tau (n,) and, when ``loads`` has rows, the joint wrenches (n, 6) = (force, moment)."""
-    status = check_inputs(q, qd, qdd, fext)
-    if status != OK:
-        return status
+    """One state: tau (n,) and, when ``loads`` has rows, the joint wrenches (n, 6) = (force, moment).
+
+    Returns BAD_RESULT when a torque is not finite.  IEEE arithmetic carries a NaN or an infinity
+    in any input into some torque (even 0 * NaN is NaN), so checking the n outputs catches every
+    non-finite input at a third of the cost of checking the inputs, and overflow as well; the
+    caller then names the offending argument."""
     base_acc = (-gravity[0], -gravity[1], -gravity[2])   # the base accelerates up at -g: gravity for free
     forward_pass(ints, floats, base_acc, q, qd, qdd, ws, fext_world or loads_world)
     backward_pass(ints, floats, q, qd, qdd, fext, fext_world, ws, tau)
+    for i in range(ints.shape[0]):
+        if not math.isfinite(tau[i]):
+            return BAD_RESULT
     if loads.shape[0] > 0:
         rot_w, f, nm = ws[1], ws[2][6], ws[2][7]
         for i in range(ints.shape[0]):
