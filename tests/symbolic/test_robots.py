@@ -136,3 +136,9 @@ def test_size_guard():
     links = [DHLink(a=0.1, mass=1.0) for _ in range(13)]
     with pytest.raises(nedyn.ModelError, match="limited to 12"):
         derive(from_dh(links))
+
+
+def test_expansion_guard():
+    links = [DHLink(a=0.1, alpha=0.3, mass=1.0, inertia=np.eye(3) * 0.01) for _ in range(6)]
+    with pytest.raises(ValueError, match="simplify=True"):
+        derive(from_dh(links), simplify=True)

@@ -12,8 +12,7 @@ def register(subparsers):
         "eom", help="symbolic equations of motion (Newton-Euler or Lagrange-Euler)",
         description="Print the closed-form equations of motion tau = H(theta) thetaddot + centripetal + Coriolis "
                     "+ gravity, derived symbolically.")
-    p.add_argument("--robot", default="2r", help=_ROBOT_HELP + " (default 2r)")
-    p.add_argument("--method", choices=("newton-euler", "lagrange"), default="newton-euler")
+    _common(p)
     p.add_argument("--format", choices=("text", "latex", "markdown"), default="text")
     p.add_argument("--steps", action="store_true",
                    help="also print the per-link balances and the eliminations (Newton-Euler)")
@@ -23,13 +22,17 @@ def register(subparsers):
         "check", help="check a hand-derived term of the equations of motion",
         description="Compare a term (M[0,0], centripetal[0,1], coriolis[0,0], gravity[1], tau[0], C[1,0]; "
                     "indices from 0) with the derived one.  Exit 0 on a match, 1 with the difference otherwise.")
-    c.add_argument("--robot", default="2r", help=_ROBOT_HELP + " (default 2r)")
-    c.add_argument("--method", choices=("newton-euler", "lagrange"), default="newton-euler")
+    _common(c)
     c.add_argument("--term", required=True, help='e.g. "M[0,0]"')
     c.add_argument("--expr", required=True,
                    help='e.g. "m1*lc1**2 + I1 + m2*(l1**2 + lc2**2 + 2*l1*lc2*cos(theta2)) + I2"; '
                         "joints as theta1/q1, thetadot1/qd1, thetaddot1/qdd1")
     c.set_defaults(func=run_check)
+
+
+def _common(parser):
+    parser.add_argument("--robot", default="2r", help=_ROBOT_HELP + " (default 2r)")
+    parser.add_argument("--method", choices=("newton-euler", "lagrange"), default="newton-euler")
 
 
 def _robot(spec):

@@ -33,6 +33,7 @@ def derive(robot, method="newton-euler", simplify=None):
         Expand every torque into its unique trigonometric normal form and simplify each entry.
         Default: for robots of up to 3 joints; larger ones keep the recursion's nested
         expressions (fast, compact after CSE, the right input for :meth:`EquationsOfMotion.code`).
+        ``True`` is refused beyond 5 joints (ValueError), where it would run for minutes.
 
     Returns
     -------
@@ -49,6 +50,10 @@ def derive(robot, method="newton-euler", simplify=None):
     bodies, gravity = algebra.body_params(robot)
     joints = algebra.Joints.make([b.revolute for b in bodies])
     simplified = joints.n <= algebra.SIMPLIFY_UP_TO if simplify is None else bool(simplify)
+    if simplified and joints.n > algebra.EXPAND_AT_MOST:
+        raise ValueError(f"simplify=True: expanding the torques of a {joints.n}-joint robot into normal form takes "
+                         f"minutes and gives pages per entry (allowed up to {algebra.EXPAND_AT_MOST} joints; measured "
+                         "2 s for 4 and 7 s for 5 Puma joints); use simplify=False and .code()")
     if key == "newton-euler":
         from .balances import link_equations
 

@@ -36,6 +36,8 @@ from ..errors import ModelError
 MAX_JOINTS = 12
 # Up to this many joints the derivation expands and simplifies every entry ("auto").
 SIMPLIFY_UP_TO = 3
+# simplify=True is refused beyond this many joints (the expansion grows exponentially).
+EXPAND_AT_MOST = 5
 
 
 def exact_number(x, what="value"):

@@ -43,6 +43,15 @@ class TermCheck:
                 "   (derived - given)")
 
 
+def _term(name, doc):
+    """A cached read-only attribute: the display form of one term."""
+    def get(self):
+        return self._shown(name)
+
+    get.__name__, get.__doc__ = name, doc
+    return functools.cached_property(get)
+
+
 class EquationsOfMotion:
     """Closed-form equations of motion from :func:`nedyn.symbolic.derive`.
 
@@ -110,35 +119,12 @@ class EquationsOfMotion:
         matrix = self._exact[name]
         return matrix.applyfunc(display_form) if self.simplified else matrix
 
-    @functools.cached_property
-    def tau(self):
-        """Joint torques / forces (n, 1), friction and armature included."""
-        return self._shown("tau")
-
-    @functools.cached_property
-    def M(self):
-        """Generalized inertia matrix (n, n)."""
-        return self._shown("M")
-
-    @functools.cached_property
-    def centripetal(self):
-        """Coefficients of thetadot_j**2 in tau_i (n, n)."""
-        return self._shown("centripetal")
-
-    @functools.cached_property
-    def coriolis(self):
-        """Coefficients of thetadot_j*thetadot_k (j<k) in tau_i (n, n(n-1)/2)."""
-        return self._shown("coriolis")
-
-    @functools.cached_property
-    def gravity(self):
-        """Gravity torques (n, 1): tau at rest."""
-        return self._shown("gravity")
-
-    @functools.cached_property
-    def C(self):
-        """Coriolis matrix from the Christoffel symbols of M (n, n)."""
-        return self._shown("C")
+    tau = _term("tau", "Joint torques / forces (n, 1), friction and armature included.")
+    M = _term("M", "Generalized inertia matrix (n, n).")
+    centripetal = _term("centripetal", "Coefficients of thetadot_j**2 in tau_i (n, n).")
+    coriolis = _term("coriolis", "Coefficients of thetadot_j*thetadot_k (j<k) in tau_i (n, n(n-1)/2).")
+    gravity = _term("gravity", "Gravity torques (n, 1): tau at rest.")
+    C = _term("C", "Coriolis matrix from the Christoffel symbols of M (n, n).")
 
     @property
     def n(self):
