@@ -56,15 +56,22 @@ def run_lecture(out_dir, force=False, duration=2.0, samples=201):
     """Compute the lecture's example; write CSV and PNG files into ``out_dir``; return the printed text.
 
     Files: ``lecture_loads.csv`` (t, q, qd, qdd, tau, f_{0,1}, n_{0,1}, f_{1,2}, n_{1,2} in world
-    axes), ``torques.png``, ``reaction_forces.png``, ``arm.png``.  Existing files are refused
-    unless ``force``; all targets are checked before anything is written.
+    axes), ``torques.png``, ``reaction_forces.png``, ``arm.png``, and the control section's files
+    (:mod:`nedyn.simulation.lecture`).  Existing files are refused unless ``force``; all targets
+    are checked before anything is written.
+
+    The text has three parts: the numbers of the recursion (this module), the symbolic derivation
+    (:func:`nedyn.symbolic.lecture.lecture_section`) and computed-torque control with and without
+    an unknown payload (:func:`nedyn.simulation.lecture.lecture_section`).
     """
     from .io import check_writable, save_figure, write_csv
     from .plotting.core import draw_arm, plot_joint_loads, plot_torques, pyplot
+    from .simulation import lecture as control_lecture
+    from .symbolic import lecture as symbolic_lecture
 
     names = ("lecture_loads.csv", "torques.png", "reaction_forces.png", "arm.png")
     paths = [os.path.join(out_dir, name) for name in names]
-    check_writable(paths, force)
+    check_writable(paths + [os.path.join(out_dir, name) for name in control_lecture.FILES], force)
     params = lecture_params()
     robot = planar_2r(**{k: params[k] for k in ("m1", "m2", "l1", "l2", "lc1", "lc2", "I1", "I2", "g")})
     t = np.linspace(0.0, duration, samples)
@@ -110,5 +117,6 @@ def run_lecture(out_dir, force=False, duration=2.0, samples=201):
     fig = draw_arm(robot, q[k], loads=single, title=f"Lecture arm at t = {t[k]:.2f} s, reaction forces f(i-1,i)")
     save_figure(fig, paths[3], force=True, dpi=110)
     plt.close(fig)
-    out += ["", "Wrote " + ", ".join(paths)]
+    out += ["", "Wrote " + ", ".join(paths), "", symbolic_lecture.lecture_section(), "",
+            control_lecture.lecture_section(out_dir, force=force)]
     return "\n".join(out)
