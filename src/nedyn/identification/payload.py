@@ -230,6 +230,7 @@ def identify_payload(robot, t, q, tau, qd=None, qdd=None, tau_unloaded=None, lin
     """
     index = robot.n - 1 if link is None else robot.body_index(link)
     use_friction = bool(friction) and tau_unloaded is None
+    rates_given = qd is not None and qdd is not None
     t, q, qd, qdd, meas = _measured_load(robot, t, q, tau, qd, qdd, tau_unloaded, smoothing)
     joints = _chain(robot, index)
     Yfull = _columns(robot, q, qd, qdd, index, use_friction)       # (N, n, p)
@@ -239,7 +240,7 @@ def identify_payload(robot, t, q, tau, qd=None, qdd=None, tau_unloaded=None, lin
         Y, Yfull = Y[..., keep], Yfull[..., keep]
     b = meas[:, joints]
     N, k, p = Y.shape
-    notes = ["qd, qdd " + ("given" if qdd is not None and qd is not None else
+    notes = ["qd, qdd " + ("given" if rates_given else
                            f"estimated from q by a Savitzky-Golay filter (degree 4, {smoothing} s window)"),
              "load torque = tau - tau_unloaded" if tau_unloaded is not None else
              "load torque = tau - inverse_dynamics(model)" + (" with friction corrections" if use_friction else "")]

@@ -1,0 +1,80 @@
+"""Markdown report of a payload identification, and writing it with its figures."""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+from ..io import atomic_write, check_writable, save_figure
+
+_UNITS = {"mass": "kg", "com_x": "m", "com_y": "m", "com_z": "m"}
+
+
+def _fmt(x):
+    return "—" if not np.isfinite(x) else f"{x:.6g}"
+
+
+def markdown(est, figures=()):
+    """Markdown text of a :class:`PayloadEstimate`; ``figures`` are image paths to link."""
+    lines = [f"# Payload identification on body '{est.link_name}'", "",
+             "| quantity | estimate | std | unit |", "|---|---|---|---|"]
+    values, std = est.values, est.std
+    for name in values:
+        unit = _UNITS.get(name, "kg m^2")
+        if name in est.identifiable:
+            lines.append(f"| {name} | {_fmt(values[name])} | {_fmt(std[name])} | {unit} |")
+        else:
+            lines.append(f"| {name} | not identifiable | — | {unit} |")
+    lines += ["", "Centre of mass in the body's frame; inertia about the centre of mass, body-frame axes.", ""]
+    if est.not_identifiable:
+        lines.append("Not identifiable from these data (not guessed): " + ", ".join(est.not_identifiable) + ".")
+    lines.append(f"Condition number of the payload regressor: {est.condition:.4g}.")
+    if est.constrained:
+        lines.append("The physical-consistency constraint was active (constrained solve).")
+    lines += ["", "## Residual torques (identification data)", "", "| joint | rms residual [N m] | rms load torque [N m] |",
+              "|---|---|---|"]
+    for j in range(est.measured.shape[1]):
+        if np.any(est.measured[:, j] != 0):
+            lines.append(f"| {j + 1} | {np.sqrt(np.mean(est.residual[:, j] ** 2)):.4g} | "
+                         f"{np.sqrt(np.mean(est.measured[:, j] ** 2)):.4g} |")
+    if est.validation is not None:
+        v = est.validation
+        lines += ["", "## Validation on a second trajectory", "",
+                  f"Relative rms error over all joints: {100 * v['overall']:.3g} %.", "",
+                  "| joint | rms error [N m] | relative |", "|---|---|---|"]
+        for j, (r, rel) in enumerate(zip(v["rms"], v["relative"])):
+            if np.isfinite(rel):
+                lines.append(f"| {j + 1} | {r:.4g} | {100 * rel:.3g} % |")
+    if est.friction is not None:
+        n = est.friction.size // 2
+        lines += ["", "Friction corrections (viscous N m s/rad, Coulomb N m): "
+                  + ", ".join(f"joint {j + 1}: {est.friction[j]:.3g}, {est.friction[n + j]:.3g}" for j in range(n))]
+    lines += ["", "## Method", ""] + [f"- {note}" for note in est.notes]
+    for path in figures:
+        lines += ["", f"![{os.path.basename(path)}]({os.path.basename(path)})"]
+    return "\n".join(lines) + "\n"
+
+
+def write_report(est, directory, force=False, extra_lines=()):
+    """Write ``report.md``, ``torques.png`` (and ``validation.png``) into ``directory``; returns the paths.
+
+    Nothing is written when any of them exists and ``force`` is false.
+    """
+    from ..plotting.identification import plot_torque_fit
+
+    names = ["torques.png"] + (["validation.png"] if est.validation is not None else [])
+    paths = [os.path.join(directory, n) for n in names]
+    report = os.path.join(directory, "report.md")
+    check_writable(paths + [report], force)
+    import matplotlib.pyplot as plt
+
+    for path, which in zip(paths, ("fit", "validation")):
+        fig = plot_torque_fit(est, which)
+        save_figure(fig, path, force=force, dpi=100)
+        plt.close(fig)
+    text = markdown(est, paths)
+    if extra_lines:
+        text += "\n" + "\n".join(extra_lines) + "\n"
+    atomic_write(report, text, force)
+    return [report] + paths

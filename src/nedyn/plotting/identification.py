@@ -1,0 +1,45 @@
+"""Figures of payload identification: measured against predicted load torques."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .core import pyplot
+
+
+def plot_torque_fit(estimate, which="fit", joints=None, title=None):
+    """The load's joint torques, measured and predicted by the identified payload, with the error.
+
+    Parameters
+    ----------
+    estimate : nedyn.PayloadEstimate
+    which : {"fit", "validation"}
+        The identification data or the validation trajectory (after :meth:`PayloadEstimate.validate`).
+    joints : sequence of int, optional
+        0-based joints to show; default those the load's torque reaches.
+    """
+    if which == "validation":
+        if estimate.validation is None:
+            raise ValueError("which='validation': call estimate.validate(...) first")
+        v = estimate.validation
+        t, meas, pred = v["t"], v["measured"], v["predicted"]
+    elif which == "fit":
+        t, meas, pred = estimate.t, estimate.measured, estimate.predicted
+    else:
+        raise ValueError(f"which: expected 'fit' or 'validation', got {which!r}")
+    if joints is None:
+        joints = [j for j in range(meas.shape[1]) if np.any(pred[:, j] != 0) or np.any(meas[:, j] != 0)]
+    plt = pyplot()
+    fig, axes = plt.subplots(len(joints), 1, figsize=(8, 1.7 * len(joints) + 0.8), sharex=True, squeeze=False)
+    for ax, j in zip(axes[:, 0], joints):
+        ax.plot(t, meas[:, j], color="0.6", lw=0.8, label="measured")
+        ax.plot(t, pred[:, j], color="C0", lw=1.2, label="predicted")
+        ax.plot(t, meas[:, j] - pred[:, j], color="C3", lw=0.6, label="error")
+        ax.set_ylabel(f"joint {j + 1}\n[N m]")
+        ax.grid(True, alpha=0.3)
+    axes[0, 0].legend(fontsize="small", ncol=3, loc="upper right")
+    axes[-1, 0].set_xlabel("time [s]")
+    fig.suptitle(title or f"Payload torques on {estimate.link_name}: "
+                          f"{'identification data' if which == 'fit' else 'validation trajectory'}")
+    fig.tight_layout()
+    return fig
