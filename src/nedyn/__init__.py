@@ -17,7 +17,7 @@ from .terms import (coriolis_matrix, gravity_torques, jacobian, kinetic_energy, 
 from .forward import forward_dynamics
 from .simulation import (ComputedTorque, PDGravity, SimulationResult, quintic, simulate, spline,
                          torque_profile)
-
+from .identification import (BaseParameters, FourierTrajectory, IdentificationWarning, PayloadEstimate,
                              base_parameters, excitation_trajectory, identify_payload, inertial_parameters,
                              regressor)
 
