@@ -128,3 +128,21 @@ def test_puma_link1_inertia_choice_leaves_torques_unchanged(rng):
                                atol=1e-12)
     np.testing.assert_allclose(nedyn.joint_loads(other, q, qd, qdd).wrench, nedyn.joint_loads(robot, q, qd, qdd).wrench,
                                atol=1e-12)
+
+
+def test_friction_and_armature(rng, tmp_path):
+    robot = nedyn.planar_2r(m1=1.2, m2=0.7).with_joint_params(viscous=[0.1, 0.3], coulomb=[0.2, 0.05],
+                                                              armature=[0.05, 0.02])
+    eom = derive(robot)
+    assert eom.check("M[0,0]", str(eom.M[0, 0])).ok and eom.M[1, 1] == derive(nedyn.planar_2r(m1=1.2, m2=0.7)).M[1, 1] + sp.Rational(2, 100)
+    f = eom.to_function()
+    lib = _compile(tmp_path, eom.code("c"))
+    ptr = ctypes.POINTER(ctypes.c_double)
+    lib.tau.argtypes = [ptr] * 4
+    for _ in range(10):
+        q, qd, qdd = rng.normal(size=(3, 2))
+        expected = nedyn.inverse_dynamics(robot, q, qd, qdd)
+        np.testing.assert_allclose(f(q, qd, qdd), expected, rtol=1e-9, atol=1e-9)
+        out = np.empty(2)
+        lib.tau(*(np.ascontiguousarray(a).ctypes.data_as(ptr) for a in (q, qd, qdd, out)))
+        np.testing.assert_allclose(out, expected, rtol=1e-9, atol=1e-9)

@@ -71,15 +71,12 @@ def test_newton_euler_equals_lagrange(case):
 def test_both_agree_with_inverse_dynamics(case, rng):
     name, robot, values, ne, le = case
     num_robot = numeric(BUILDERS[name], values)
-    symbols = {s.name: s for s in ne.parameters}
-    subs = {symbols[k]: v for k, v in values.items()}
-    args = [list(ne.q), list(ne.qd), list(ne.qdd)]
-    fs = [sp.lambdify(args, [e.xreplace(subs) for e in eom.tau], "numpy") for eom in (ne, le)]
+    fs = [eom.to_function(**values) for eom in (ne, le)]       # CSE, then compiled
     for _ in range(8):
         q, qd, qdd = rng.normal(size=(3, robot.n))
         expected = nedyn.inverse_dynamics(num_robot, q, qd, qdd)
         for f in fs:
-            np.testing.assert_allclose(np.array(f(q, qd, qdd), dtype=float), expected, rtol=1e-10, atol=1e-10)
+            np.testing.assert_allclose(f(q, qd, qdd), expected, rtol=1e-10, atol=1e-10)
 
 
 def test_decomposition_rebuilds_tau(case):
