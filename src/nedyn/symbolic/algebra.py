@@ -16,7 +16,7 @@ Two forms of an expression are used:
 
 Numbers from the model are made exact: values within 1e-12 of an integer become that
 integer (so a DH twist of pi/2 gives exact zeros and ones), others the exact rational of
-their shortest decimal form (0.4318 -> 2159/5000).  The derivation is then exact for
+their decimal form to 15 significant digits (0.4318 -> 2159/5000).  The derivation is then exact for
 numeric robots too, and Newton-Euler equals Lagrange-Euler without a tolerance.
 """
 
@@ -48,7 +48,8 @@ def exact_number(x, what="value"):
     r = round(x)
     if abs(x - r) <= 1e-12 * max(1.0, abs(x)):
         return sp.Integer(int(r))
-    return sp.Rational(repr(x))
+    # 15 significant digits: the digits beyond are rounding noise of the builders' float arithmetic
+    return sp.Rational(format(x, ".15g"))
 
 
 def exact(value, what="value"):
@@ -226,10 +227,8 @@ class TextPrinter(StrPrinter):
                 return "θ" + mark + name[len(prefix):]
         return name
 
-    def _print_Rational(self, expr):
-        if expr.q != 1 and _is_decimal(expr):
-            return format(float(expr), ".15g")
-        return super()._print_Rational(expr)
+    def _print_Float(self, expr):
+        return format(float(expr), ".15g")
 
 
 def _is_decimal(r):
@@ -240,16 +239,34 @@ def _is_decimal(r):
     return q == 1 and int(r.q) > 2
 
 
+def _decimals(expr):
+    """Decimal rationals (from a numeric robot: 2159/5000) as floats, which read better."""
+    if not isinstance(expr, sp.Basic):
+        expr = sp.sympify(expr)
+    rationals = [r for r in expr.atoms(sp.Rational) if r.q != 1 and _is_decimal(r)]
+    return expr.xreplace({r: sp.Float(format(float(r), ".15g"), 15) for r in rationals}) if rationals else expr
+
+
 def text(expr):
-    """Plain-text form of an expression (unicode joint names)."""
-    return TextPrinter({"order": None}).doprint(expr)
+    """Plain-text form of an expression (unicode joint names, decimals for a numeric robot)."""
+    return TextPrinter({"order": None}).doprint(_decimals(expr))
+
+
+def is_small(expr, nodes=3000):
+    """True when ``expr`` has at most ``nodes`` nodes (stops counting there: cheap on huge trees)."""
+    for k, _ in enumerate(sp.preorder_traversal(expr)):
+        if k >= nodes:
+            return False
+    return True
+
+
+def brief(expr, show=None, nodes=3000):
+    """``show(expr)`` (default :func:`text`), or a note when the expression is too large to read."""
+    if not is_small(expr, nodes):
+        return f"(more than {nodes} terms and factors; see .tau, .code())"
+    return (show or text)(expr)
 
 
 def latex(expr):
     """LaTeX form (SymPy's, with theta1 -> \\theta_{1}, thetadot1 -> \\dot{\\theta}_{1})."""
-    if not isinstance(expr, sp.Basic):
-        expr = sp.sympify(expr)
-    rationals = [r for r in expr.atoms(sp.Rational) if r.q != 1 and _is_decimal(r)]
-    if rationals:       # decimals read better than 2159/5000 for a numeric robot
-        expr = expr.xreplace({r: sp.Float(format(float(r), ".15g"), 15) for r in rationals})
-    return sp.latex(expr, full_prec=False)
+    return sp.latex(_decimals(expr), full_prec=False)

@@ -83,16 +83,12 @@ class LinkEquations:
             lines.append("  (a planar arm: every reaction moment is n_{i-1,i} = (0, 0, τi), as the lecture writes)")
         for e in self.eliminations:
             lines.append(f"  link {e.link}:  {e.text}")
-            lines.append(f"           τ{e.link} = {_clip(algebra.text(e.tau))}")
+            lines.append(f"           τ{e.link} = {algebra.brief(e.tau)}")
         return "\n".join(lines)
 
 
-def _clip(s, limit=4000):
-    return s if len(s) <= limit else f"({len(s)} characters; see .tau)"
-
-
 def _vec_text(v):
-    return _clip("[" + ", ".join(algebra.text(x) for x in v) + "]")
+    return "[" + ", ".join(algebra.brief(x) for x in v) + "]"
 
 
 def _labels(robot):

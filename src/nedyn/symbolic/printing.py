@@ -7,11 +7,10 @@ from __future__ import annotations
 from . import algebra
 
 _NAMES = {"newton-euler": "Newton-Euler", "lagrange": "Lagrange-Euler"}
-_LIMIT = 4000
 
 
-def _clip(s):
-    return s if len(s) <= _LIMIT else f"(an expression of {len(s)} characters; use .code() for it)"
+def _clip(expr):
+    return algebra.brief(expr)
 
 
 def _pairs_text(eom, latex=False):
@@ -41,7 +40,7 @@ def eom_text(eom, steps=False):
     if not eom.simplified:
         return "\n".join(lines + _program_lines(eom, algebra.text))
     for name, label, _, expr in eom.entries():
-        lines.append(f"  {label} = {_clip(algebra.text(expr))}")
+        lines.append(f"  {label} = {_clip(expr)}")
     if any(f != 0 for f in eom.friction):
         for i, f in enumerate(eom.friction):
             lines.append(f"  friction{i + 1} = {algebra.text(f)}")
@@ -88,8 +87,8 @@ def _label_latex(label):
     return {"H": "H", "h": "h", "c": "c", "γ": "\\gamma"}[sym] + f"_{{{idx}}}"
 
 
-def _clip_latex(s):
-    return s if len(s) <= _LIMIT else f"\\text{{(an expression of {len(s)} characters)}}"
+def _clip_latex(expr):
+    return algebra.brief(expr, algebra.latex).replace("(more", "\\text{(more").replace(".code())", ".code())}")
 
 
 def eom_latex(eom, steps=False):
@@ -100,13 +99,13 @@ def eom_latex(eom, steps=False):
             rows += [f"\\text{{link {b.link}:}}\\quad {b.force_latex}", f"\\qquad {b.moment_latex}"]
         for e in le.eliminations:
             rows += [f"\\text{{link {e.link}:}}\\quad {e.latex}",
-                     f"\\qquad \\tau_{{{e.link}}} = {_clip_latex(algebra.latex(e.tau))}"]
+                     f"\\qquad \\tau_{{{e.link}}} = {_clip_latex(e.tau)}"]
     rows.append(matrix_form_latex(eom))
     if not eom.simplified:
         rows += [r.replace(" = ", " &= ", 1) for r in _program_lines(eom, algebra.latex, latex=True)[1:]]
         return "\\begin{aligned}\n& " + " \\\\\n".join(rows) + "\n\\end{aligned}"
     for name, label, _, expr in eom.entries():
-        rows.append(f"{_label_latex(label)} &= {_clip_latex(algebra.latex(expr))}")
+        rows.append(f"{_label_latex(label)} &= {_clip_latex(expr)}")
     return "\\begin{aligned}\n& " + " \\\\\n".join(rows) + "\n\\end{aligned}"
 
 
@@ -120,7 +119,7 @@ def eom_markdown(eom, steps=False):
         lines += ["", "### Eliminating the reaction forces, from the tip to the base", ""]
         for e in le.eliminations:
             lines += [f"- link {e.link}: ${e.latex}$", f"  gives $\\tau_{{{e.link}}} = "
-                      f"{_clip_latex(algebra.latex(e.tau))}$"]
+                      f"{_clip_latex(e.tau)}$"]
         lines.append("")
     lines += ["### Closed form", "", "$$" + matrix_form_latex(eom) + "$$", ""]
     if eom.pairs:
@@ -128,5 +127,5 @@ def eom_markdown(eom, steps=False):
     if not eom.simplified:
         return "\n".join(lines + ["```"] + _program_lines(eom, algebra.text) + ["```"]) + "\n"
     for name, label, _, expr in eom.entries():
-        lines.append(f"- ${_label_latex(label)} = {_clip_latex(algebra.latex(expr))}$")
+        lines.append(f"- ${_label_latex(label)} = {_clip_latex(expr)}$")
     return "\n".join(lines) + "\n"
