@@ -46,6 +46,17 @@ def test_torques_and_local_wrenches_match_pinocchio(urdf_name, rng):
         np.testing.assert_allclose(loads.wrench[k], wrench, rtol=1e-9, atol=1e-9 * scale)
 
 
+def test_batched_torques_match_pinocchio(urdf_name, rng):
+    """The batch kernel (eight samples abreast) on a count that is not a multiple of eight."""
+    robot, model = _models(urdf_name)
+    data = model.createData()
+    q, qd, qdd = _random_states(rng, robot, 203)
+    tau = nedyn.inverse_dynamics(robot, q, qd, qdd)
+    for k in range(203):
+        expected = pin.rnea(model, data, pin_config(model, q[k]), qd[k], qdd[k]) + _friction(robot, qd[k])
+        np.testing.assert_allclose(tau[k], expected, rtol=1e-9, atol=1e-9 * max(1.0, np.abs(expected).max()))
+
+
 @pytest.mark.parametrize("frame", ["local", "world"])
 def test_external_wrench_matches_pinocchio(frame, rng):
     robot, model = _models("ur5")

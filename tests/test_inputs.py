@@ -101,3 +101,10 @@ def test_nonfinite_in_a_massless_chain_is_still_caught():
     robot = nedyn.planar_2r(m2=0.0, I2=0.0)
     with pytest.raises(ValueError, match="^qdd contains NaN"):
         nedyn.inverse_dynamics(robot, np.zeros(2), np.zeros(2), np.array([0.0, np.nan]))
+
+
+def test_nonfinite_in_the_last_short_block_of_a_batch(arm):
+    q = np.zeros((21, 2))
+    q[20, 0] = np.inf
+    with pytest.raises(ValueError, match=r"^q contains NaN or infinite values \(first at batch index \(20,\)\)"):
+        nedyn.inverse_dynamics(arm, q, np.zeros(2), np.zeros(2))

@@ -12,6 +12,7 @@ import numpy as np
 
 from .inputs import as_joint_array, broadcast_batch, raise_nonfinite
 from .kernels import rne as _k
+from .kernels import rne_lanes as _lanes
 
 _F64 = np.dtype(np.float64)
 _NO_FEXT = np.zeros((0, 6))
@@ -48,6 +49,8 @@ def _run_rne(robot, q, qd, qdd, f_ext, f_ext_frame, loads_frame):
         status = _k.rne(model.ints, model.floats, model.gravity, flat[0][0], flat[1][0], flat[2][0],
                         fext[0] if f_ext is not None else _NO_FEXT, opts, tau[0], loads[0] if loads_frame else _NO_LOADS)
         sample = 0
+    elif f_ext is None and not loads_frame:   # the common batch: torques only, SIMD across samples
+        status, sample = _lanes.rne_lanes_batch(model.ints, model.floats, model.gravity, flat[0], flat[1], flat[2], tau)
     else:
         status, sample = _k.rne_batch(model.ints, model.floats, model.gravity, flat[0], flat[1], flat[2],
                                       fext, opts, tau, loads)

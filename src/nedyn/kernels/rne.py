@@ -77,6 +77,12 @@ def _turned_row(row, a, b, c, s):
 @njit(**_inl)
 def joint_motion(floats, jtype, i, qi):
     """(R, p) of joint i at qi: R = R0 Rj(q) rotates child to parent axes; p = child's origin in the parent."""
+    return joint_motion_cs(floats, jtype, i, qi, math.cos(qi), math.sin(qi))
+
+
+@njit(**_inl)
+def joint_motion_cs(floats, jtype, i, qi, c, s):
+    """:func:`joint_motion` given c = cos(qi), s = sin(qi) (computed apart where they are batched)."""
     r0 = ((floats[i, _R0], floats[i, _R0 + 1], floats[i, _R0 + 2]),
           (floats[i, _R0 + 3], floats[i, _R0 + 4], floats[i, _R0 + 5]),
           (floats[i, _R0 + 6], floats[i, _R0 + 7], floats[i, _R0 + 8]))
@@ -84,7 +90,6 @@ def joint_motion(floats, jtype, i, qi):
     ux, uy, uz = floats[i, _U], floats[i, _U + 1], floats[i, _U + 2]
     if jtype != 0:         # prismatic: slide along u
         return r0, vadd(p0, vscale(qi, mv(r0, (ux, uy, uz))))
-    c, s = math.cos(qi), math.sin(qi)
     # about +x, +y or +z (most joints): two columns of R0 turn in their plane, the third stays
     a = b = -1
     if ux == 1.0 and uy == 0.0 and uz == 0.0:
@@ -100,6 +105,53 @@ def joint_motion(floats, jtype, i, qi):
           (t * ux * uy + s * uz, t * uy * uy + c, t * uy * uz - s * ux),
           (t * ux * uz - s * uy, t * uy * uz + s * ux, t * uz * uz + c))
     return mm(r0, rj), p0
+
+
+@njit(**_inl)
+def axis_of(floats, i):
+    return (floats[i, _U], floats[i, _U + 1], floats[i, _U + 2])
+
+
+@njit(**_inl)
+def body_motion(floats, jtype, i, r, pk, qdi, qddi, wp, wdp, ap):
+    """One forward step: (w_i, wd_i, a_i) of body i from its parent's (body frames).
+
+    a_i = R^T (a_p + wd_p x p + w_p x (w_p x p)); then the joint adds
+    revolute:  w += u qd,  wd += w x u qd + u qdd;   prismatic:  a += 2 w x u qd + u qdd."""
+    u = axis_of(floats, i)
+    ak = mtv(r, vadd(ap, vadd(vcross(wdp, pk), vcross(wp, vcross(wp, pk)))))
+    wk, wdk = mtv(r, wp), mtv(r, wdp)
+    u_qd = vscale(qdi, u)
+    if jtype == 0:
+        wk = vadd(wk, u_qd)
+        wdk = vadd(wdk, vadd(vcross(wk, u_qd), vscale(qddi, u)))
+    else:
+        ak = vadd(ak, vadd(vscale(2.0, vcross(wk, u_qd)), vscale(qddi, u)))
+    return wk, wdk, ak
+
+
+@njit(**_inl)
+def body_wrench(floats, i, wk, wdk, ak):
+    """The wrench body i needs, about its origin: f = m a_c,  n = I_c wd + w x I_c w + c x f."""
+    c = (floats[i, _C], floats[i, _C + 1], floats[i, _C + 2])
+    inertia = inertia_of(floats, i)
+    fk = vscale(floats[i, _M], com_acc(floats, i, wk, wdk, ak))
+    return fk, vadd(mv(inertia, wdk), vadd(vcross(wk, mv(inertia, wk)), vcross(c, fk)))
+
+
+@njit(**_inl)
+def joint_torque(floats, jtype, i, fk, nk, qdi, qddi):
+    """tau_i = u . n_i (revolute) or u . f_i (prismatic), plus friction and armature."""
+    u = axis_of(floats, i)
+    tau = vdot(u, nk) if jtype == 0 else vdot(u, fk)
+    return tau + floats[i, VISCOUS] * qdi + floats[i, COULOMB] * np.sign(qdi) + floats[i, ARMATURE] * qddi
+
+
+@njit(**_inl)
+def parent_share(r, pk, fk, nk):
+    """What body i's wrench adds to its parent's, in parent axes: (R f, R n + p x R f)."""
+    f_parent = mv(r, fk)
+    return f_parent, vadd(mv(r, nk), vcross(pk, f_parent))
 
 
 @njit(**_jit)
@@ -129,29 +181,19 @@ def forward_pass(ints, floats, base_acc, q, qd, qdd, ws, world=True):
     store(a, 0, (base_acc[0], base_acc[1], base_acc[2]))
     for i in range(ints.shape[0]):
         k, kp, jtype = i + 1, ints[i, 0] + 1, ints[i, 1]
-        u = (floats[i, _U], floats[i, _U + 1], floats[i, _U + 2])
         r, pk = joint_motion(floats, jtype, i, q[i])
-        wp, wdp, rwp = load(w, kp), load(wd, kp), load_mat(rot_w, kp)
-        # v_i = R^T (v_p + w_p x p);  a_i = R^T (a_p + wd_p x p + w_p x (w_p x p))
-        w_x_p = vcross(wp, pk)
-        vk = mtv(r, vadd(load(v, kp), w_x_p)) if world else zero
-        ak = mtv(r, vadd(load(a, kp), vadd(vcross(wdp, pk), vcross(wp, w_x_p))))
-        wk, wdk = mtv(r, wp), mtv(r, wdp)
-        u_qd = vscale(qd[i], u)
-        if jtype == 0:      # revolute: w += u qd;  wd += w x u qd + u qdd
-            wk = vadd(wk, u_qd)
-            wdk = vadd(wdk, vadd(vcross(wk, u_qd), vscale(qdd[i], u)))
-        else:               # prismatic: v += u qd;  a += 2 w x u qd + u qdd
-            vk = vadd(vk, u_qd)
-            ak = vadd(ak, vadd(vscale(2.0, vcross(wk, u_qd)), vscale(qdd[i], u)))
+        wk, wdk, ak = body_motion(floats, jtype, i, r, pk, qd[i], qdd[i], load(w, kp), load(wd, kp), load(a, kp))
         store_mat(rot, k, r)
         store(p, k, pk)
         if world:
+            # world pose, and v_i = R^T (v_p + w_p x p) (+ u qd, prismatic)
+            rwp = load_mat(rot_w, kp)
             store_mat(rot_w, k, mm(rwp, r))
             store(p_w, k, vadd(load(p_w, kp), mv(rwp, pk)))
+            vk = mtv(r, vadd(load(v, kp), vcross(load(w, kp), pk)))
+            store(v, k, vk if jtype == 0 else vadd(vk, vscale(qd[i], axis_of(floats, i))))
         store(w, k, wk)
         store(wd, k, wdk)
-        store(v, k, vk)
         store(a, k, ak)
 
 
@@ -173,9 +215,9 @@ def com_acceleration(floats, i, w, wd, a, out, tmp):
 @njit(**_inl)
 def inertia_of(floats, i):
     """Body i's inertia about its centre of mass (tuple of rows, body frame)."""
-    row = floats[i]
-    return ((row[_I], row[_I + 1], row[_I + 2]), (row[_I + 3], row[_I + 4], row[_I + 5]),
-            (row[_I + 6], row[_I + 7], row[_I + 8]))
+    return ((floats[i, _I], floats[i, _I + 1], floats[i, _I + 2]),
+            (floats[i, _I + 3], floats[i, _I + 4], floats[i, _I + 5]),
+            (floats[i, _I + 6], floats[i, _I + 7], floats[i, _I + 8]))
 
 
 @njit(**_inl)
@@ -186,12 +228,7 @@ def backward_pass(ints, floats, q, qd, qdd, fext, fext_world, ws, tau):
     n = ints.shape[0]
     for i in range(n):
         k = i + 1
-        wk, wdk = load(w, k), load(wd, k)
-        c = (floats[i, _C], floats[i, _C + 1], floats[i, _C + 2])
-        inertia = inertia_of(floats, i)
-        # f = m a_c ;  n = I_c wd + w x I_c w + c x f
-        fk = vscale(floats[i, _M], com_acc(floats, i, wk, wdk, load(a, k)))
-        nk = vadd(mv(inertia, wdk), vadd(vcross(wk, mv(inertia, wk)), vcross(c, fk)))
+        fk, nk = body_wrench(floats, i, load(w, k), load(wd, k), load(a, k))
         if fext.shape[0] > 0:   # the environment's wrench on the body is not the parent's
             fe, ne = (fext[i, 0], fext[i, 1], fext[i, 2]), (fext[i, 3], fext[i, 4], fext[i, 5])
             if fext_world:
@@ -202,16 +239,12 @@ def backward_pass(ints, floats, q, qd, qdd, fext, fext_world, ws, tau):
         store(nm, k, nk)
     for i in range(n - 1, -1, -1):
         k, kp = i + 1, ints[i, 0] + 1
-        u = (floats[i, _U], floats[i, _U + 1], floats[i, _U + 2])
         fk, nk = load(f, k), load(nm, k)
-        tau[i] = vdot(u, nk) if ints[i, 1] == 0 else vdot(u, fk)
-        tau[i] += floats[i, VISCOUS] * qd[i] + floats[i, COULOMB] * np.sign(qd[i]) + floats[i, ARMATURE] * qdd[i]
-        if kp > 0:
-            # the parent carries this body: f_p += R f ;  n_p += R n + p x (R f)
-            r = load_mat(rot, k)
-            f_parent = mv(r, fk)
-            store(f, kp, vadd(load(f, kp), f_parent))
-            store(nm, kp, vadd(load(nm, kp), vadd(mv(r, nk), vcross(load(p, k), f_parent))))
+        tau[i] = joint_torque(floats, ints[i, 1], i, fk, nk, qd[i], qdd[i])
+        if kp > 0:      # the parent carries this body
+            f_add, n_add = parent_share(load_mat(rot, k), load(p, k), fk, nk)
+            store(f, kp, vadd(load(f, kp), f_add))
+            store(nm, kp, vadd(load(nm, kp), n_add))
 
 
 @njit(**_inl)
