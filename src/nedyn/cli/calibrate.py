@@ -168,8 +168,7 @@ def _write(args, est, write_report, extra_lines=()):
 
 def _run_simulated(args, robot, link):
     """Excitation, noisy measurements with and without the load, identification, validation, tracking."""
-    from ..dynamics import inverse_dynamics
-    from ..identification import excitation_trajectory, identify_payload
+    from ..identification import excitation_trajectory, experiment, identify_payload
     from ..identification.report import write_report
 
     if not args.noise >= 0 or not args.position_noise >= 0:
@@ -179,13 +178,10 @@ def _run_simulated(args, robot, link):
     rng = np.random.default_rng(args.seed)
 
     def measure(traj):
-        t, q, qd, qdd = traj.sample(args.rate)
         logs = []
         for plant in (truth, robot):
-            tau = inverse_dynamics(plant, q, qd, qdd)
-            rms = np.sqrt(np.mean(tau ** 2, axis=0))
-            logs.append((q + args.position_noise * rng.normal(size=q.shape),
-                         tau + args.noise * rms * rng.normal(size=tau.shape)))
+            t, q, _, _, tau = experiment.measure(plant, traj, args.rate, args.noise, args.position_noise, rng)
+            logs.append((q, tau))
         return t, logs
 
     excitation = excitation_trajectory(robot, args.duration, seed=args.seed, link=link)

@@ -54,12 +54,16 @@ def is_consistent(pi10, rtol=1e-12):
 _TRIL = np.tril_indices(4, -1)
 
 
-def from_log_cholesky(theta):
-    """Ten-vector of the body whose pseudo-inertia is L L^T, L = tril with diagonal exp(theta[:4]), below it theta[4:]."""
+def from_log_cholesky(theta, floor=0.0):
+    """Ten-vector of the body whose pseudo-inertia is L L^T + floor 1, L = tril with diagonal exp(theta[:4]),
+    below it theta[4:].  ``floor`` > 0 keeps the body strictly inside the consistent set (a solver may
+    drive a diagonal towards zero when the best fit lies on the set's boundary)."""
     L = np.zeros((4, 4))
-    L[np.diag_indices(4)] = np.exp(theta[:4])
+    # exponents beyond +-30 (factors 1e13, far outside any body in SI units) are cut, so
+    # that a solver's trial step cannot overflow
+    L[np.diag_indices(4)] = np.exp(np.clip(theta[:4], -30.0, 30.0))
     L[_TRIL] = theta[4:]
-    return from_pseudo_inertia(L @ L.T)
+    return from_pseudo_inertia(L @ L.T + floor * np.eye(4))
 
 
 def nearest_consistent_theta(pi10, floor):

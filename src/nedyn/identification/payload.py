@@ -347,17 +347,18 @@ def _constrained(Ww, bw, theta, p):
     x_ls = theta[:10]
     ev0 = np.linalg.eigvalsh(cs.pseudo_inertia(x_ls))
     floor = 1e-6 * max(abs(ev0).max(), 1e-12)
-    theta0 = cs.nearest_consistent_theta(x_ls, floor)
+    theta0 = cs.nearest_consistent_theta(x_ls, 2 * floor)
     prior = cs.from_log_cholesky(theta0)
+    margin = 1e-3 * floor        # strictly consistent answers: J >= margin 1
     scale = np.linalg.norm(R, 2)
     reg = 1e-9 * scale
     cols = np.linalg.norm(R, axis=0)
     pull = reg * np.maximum(cols, 1e-3 * cols.mean()) / scale
 
     def residual(th):
-        x = cs.from_log_cholesky(th)
+        x = cs.from_log_cholesky(th, margin)
         return np.concatenate([R @ (x - x_ls), pull * (x - prior)])
 
     sol = scipy.optimize.least_squares(residual, theta0, method="lm", xtol=1e-13, ftol=1e-13, gtol=1e-13,
                                        max_nfev=3000)
-    return cs.from_log_cholesky(sol.x)
+    return cs.from_log_cholesky(sol.x, margin)
