@@ -9,10 +9,11 @@ Two forms of an expression are used:
   has those polynomials as a Groebner basis, so the normal form is unique: two
   expressions are equal for every joint angle exactly when their normal forms are the
   same polynomial.  ``equals`` and ``check`` compare normal forms, never numbers.
-* the *display form*: the normal form with products of sines and cosines turned into sums
-  of angles (product-to-sum, SymPy's ``TR8``), collected per trigonometric term and each
-  coefficient's common factors pulled out, which gives the textbook's
-  ``m2*g*lc2*cos(theta1 + theta2)``.
+* the *display form*: the normal form collected per trigonometric term with each
+  coefficient's common factors pulled out, its products of sines and cosines turned into
+  sums of angles (product-to-sum, SymPy's ``TR8``) when that is shorter, which gives the
+  textbook's ``m2*g*lc2*cos(theta1 + theta2)`` for a planar arm and ``c1*c2`` products for
+  a spatial one.
 
 Numbers from the model are made exact: values within 1e-12 of an integer become that
 integer (so a DH twist of pi/2 gives exact zeros and ones), others the exact rational of
@@ -197,14 +198,26 @@ def normal_form(expr, joints):
     return sp.expand(sp.Add(*out))
 
 
+def _collected(e):
+    """(sum over the products of sines and cosines in ``e`` of common-factored coefficient * product,
+    whether some product has two or more factors)."""
+    gens = sorted(e.atoms(sp.sin, sp.cos), key=sp.default_sort_key)
+    if not gens:
+        return sp.factor_terms(e), False
+    terms = sp.Poly(e, *gens).terms()
+    out = sp.Add(*[sp.factor_terms(coeff) * sp.Mul(*[g ** k for g, k in zip(gens, monom)]) for monom, coeff in terms])
+    return out, any(sum(monom) > 1 for monom, _ in terms)
+
+
 def display_form(expr):
-    """Products of sines and cosines as sums of angles, collected, common factors pulled out."""
-    if not expr.has(sp.sin, sp.cos):
-        return sp.factor_terms(expr)
-    e = sp.expand(TR8(expr))
-    atoms = sorted(e.atoms(sp.sin, sp.cos), key=sp.default_sort_key)
-    parts = sp.collect(e, atoms, evaluate=False)
-    return sp.Add(*[sp.factor_terms(coeff) * key for key, coeff in parts.items()])
+    """The shorter of two readings: products of sines and cosines turned into angle sums
+    (cos(theta1 + theta2), as for planar arms) or kept as products (c1*c2, as for spatial arms);
+    either way collected per trigonometric term with the common factors pulled out."""
+    products, has_products = _collected(sp.expand(expr))
+    if not has_products:
+        return products
+    sums, _ = _collected(sp.expand(TR8(products)))
+    return sums if len(sp.Add.make_args(sums)) <= len(sp.Add.make_args(products)) else products
 
 
 def to_normal_trig(expr):

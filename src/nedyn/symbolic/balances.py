@@ -216,7 +216,11 @@ def link_equations(bodies, gravity, joints, robot, simplified=True):
         for j, fj, nj in zip(kids, f_out, n_out):
             reactions[f"f_{{{k},{j}}}"], reactions[f"n_{{{k},{j}}}"] = fj, nj
         balances.append(LinkBalance(k, force.applyfunc(shown), moment.applyfunc(shown), ft, mt, fl, ml, reactions))
-    kinematics = [{"link": i + 1, "ω": [shown(x) for x in d["w"]], "c": [shown(x) for x in d["c"]],
-                   "v_c": [shown(x) for x in d["vc"]], "v̇_c": [shown(x) for x in d["ac"]]}
+    def tidy(e):        # kinematics of a large robot: simplify the entries that are small
+        return shown(e) if simplified or not algebra.is_small(e, 200) else algebra.display_form(
+            algebra.normal_form(e, joints))
+
+    kinematics = [{"link": i + 1, "ω": [tidy(x) for x in d["w"]], "c": [tidy(x) for x in d["c"]],
+                   "v_c": [tidy(x) for x in d["vc"]], "v̇_c": [tidy(x) for x in d["ac"]]}
                   for i, d in enumerate(world)]
     return LinkEquations(balances, elims[::-1], kinematics)
