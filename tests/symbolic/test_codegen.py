@@ -134,7 +134,9 @@ def test_friction_and_armature(rng, tmp_path):
     robot = nedyn.planar_2r(m1=1.2, m2=0.7).with_joint_params(viscous=[0.1, 0.3], coulomb=[0.2, 0.05],
                                                               armature=[0.05, 0.02])
     eom = derive(robot)
-    assert eom.check("M[0,0]", str(eom.M[0, 0])).ok and eom.M[1, 1] == derive(nedyn.planar_2r(m1=1.2, m2=0.7)).M[1, 1] + sp.Rational(2, 100)
+    plain = derive(nedyn.planar_2r(m1=1.2, m2=0.7))
+    assert sp.expand(eom.M - plain.M) == sp.diag(sp.Rational(5, 100), sp.Rational(2, 100))     # armature
+    assert sp.expand(eom.tau - plain.tau - eom.friction - sp.diag(sp.Rational(5, 100), sp.Rational(2, 100)) * eom.qdd).is_zero_matrix
     f = eom.to_function()
     lib = _compile(tmp_path, eom.code("c"))
     ptr = ctypes.POINTER(ctypes.c_double)

@@ -190,7 +190,8 @@ def test_outputs(ne):
     assert "τ = H(θ) θ̈ + h(θ) [θ̇1², θ̇2²] + c(θ) [θ̇1θ̇2] + γ(θ)" in text
     assert "f_{0,1} - f_{1,2} + m1 g - m1 v̇_c1 = 0" in text and "H22 = I2 + lc2**2*m2" in text
     latex = ne.latex()
-    assert latex.startswith("\\begin{aligned}") and "\\gamma_{2} &= g lc_{2} m_{2} \\cos{\\left(\\theta_{1} + \\theta_{2} \\right)}" in latex
+    assert latex.startswith("\\begin{aligned}")
+    assert "\\gamma_{2} &= g lc_{2} m_{2} \\cos{\\left(\\theta_{1} + \\theta_{2} \\right)}" in latex
     assert ne._repr_latex_().startswith("$$")
     md = ne.markdown(steps=True)
     assert "### Closed form" in md and "$$" in md and "link 2" in md

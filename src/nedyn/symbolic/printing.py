@@ -72,7 +72,8 @@ def matrix_form_latex(eom):
     h = _bmatrix([[f"h_{{{i + 1}{k + 1}}}" for k in range(n)] for i in range(n)])
     acc = _bmatrix([[f"\\ddot{{\\theta}}_{{{i + 1}}}"] for i in range(n)])
     sq = _bmatrix([[f"\\dot{{\\theta}}_{{{i + 1}}}^2"] for i in range(n)])
-    out = f"{tau} = \\underbrace{{{H}}}_{{\\text{{inertia}}}} {acc} + \\underbrace{{{h}}}_{{\\text{{centripetal}}}} {sq}"
+    out = (f"{tau} = \\underbrace{{{H}}}_{{\\text{{inertia}}}} {acc}"
+           f" + \\underbrace{{{h}}}_{{\\text{{centripetal}}}} {sq}")
     if eom.pairs:
         c = _bmatrix([[f"c_{{{i + 1}{m + 1}}}" for m in range(len(eom.pairs))] for i in range(n)])
         prods = _bmatrix([[f"\\dot{{\\theta}}_{{{j + 1}}}\\dot{{\\theta}}_{{{k + 1}}}"] for j, k in eom.pairs])
