@@ -11,6 +11,7 @@ import numpy as np
 from . import CLIError
 from ..io import DataFileError, atomic_write, check_writable, joint_columns, read_csv, save_figure, write_csv
 from ..robot_io import load_robot
+from .simulate import parse_payload
 
 OUTPUTS = ("report.md", "torques.png", "validation.png", "payload.json")
 SIM_OUTPUTS = ("excitation.csv", "unloaded.csv", "tracking.png")
@@ -28,8 +29,8 @@ def register(sub):
     src.add_argument("--log", metavar="FILE.csv", help="motion logged with the payload")
     src.add_argument("--simulate", metavar="SPEC",
                      help='true payload to simulate, e.g. "m=3,com=0.01,-0.02,0.08,inertia=0.012,0.015,0.008" '
-                          "(inertia about the centre of mass: 3 principal values, 6 in the order "
-                          "ixx,ixy,iyy,ixz,iyz,izz, or 9)")
+                          "(as nedyn control's --payload: inertia about the centre of mass, 3 principal "
+                          "values or Ixx,Iyy,Izz,Ixy,Ixz,Iyz; optional link=NAME)")
     p.add_argument("--unloaded", metavar="FILE.csv", help="the same motion logged without the payload")
     p.add_argument("--validate", metavar="FILE.csv", help="a second loaded motion to validate the estimate on")
     p.add_argument("--validate-unloaded", metavar="FILE.csv", help="that second motion without the payload")
@@ -46,40 +47,6 @@ def register(sub):
     p.add_argument("--seed", type=int, default=0, help="--simulate: seed of the excitation and the noise")
     p.add_argument("--force", action="store_true", help="overwrite existing output files")
     p.set_defaults(func=run)
-
-
-def parse_payload(spec):
-    """``"m=3,com=x,y,z,inertia=..."`` -> (mass, com (3,), inertia (3, 3) about the centre of mass)."""
-    fields, key = {}, None
-    for token in (s.strip() for s in spec.split(",")):
-        if "=" in token:
-            key, token = (s.strip() for s in token.split("=", 1))
-            if key not in ("m", "mass", "com", "inertia"):
-                raise CLIError(f"--simulate: unknown field '{key}' (expected m, com, inertia)")
-            fields[key] = []
-        if key is None:
-            raise CLIError(f"--simulate: expected 'm=...' first, got '{token}'")
-        try:
-            fields[key].append(float(token))
-        except ValueError:
-            raise CLIError(f"--simulate: '{token}' in field '{key}' is not a number") from None
-    mass = fields.get("m", fields.get("mass"))
-    if not mass or len(mass) != 1:
-        raise CLIError("--simulate: give the mass once, as m=<kg>")
-    com = fields.get("com", [0.0, 0.0, 0.0])
-    if len(com) != 3:
-        raise CLIError(f"--simulate: com needs 3 numbers (m), got {len(com)}")
-    ii = fields.get("inertia", [0.0, 0.0, 0.0])
-    if len(ii) == 3:
-        inertia = np.diag(ii)
-    elif len(ii) == 6:
-        xx, xy, yy, xz, yz, zz = ii
-        inertia = np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
-    elif len(ii) == 9:
-        inertia = np.array(ii).reshape(3, 3)
-    else:
-        raise CLIError(f"--simulate: inertia needs 3, 6 or 9 numbers (kg m^2), got {len(ii)}")
-    return mass[0], np.array(com), inertia
 
 
 def _read_log(path, robot):
@@ -173,7 +140,12 @@ def _run_simulated(args, robot, link):
 
     if not args.noise >= 0 or not args.position_noise >= 0:
         raise CLIError("--noise and --position-noise must be non-negative")
-    mass, com, inertia = parse_payload(args.simulate)
+    spec = parse_payload(args.simulate, "--simulate")     # the same payload language as nedyn control
+    if "link" in spec:
+        link = spec.pop("link")
+        robot.body_index(link)
+    mass, com = spec["mass"], spec["com"]
+    inertia = spec.get("inertia", np.zeros((3, 3)))
     truth = robot.with_payload(mass, com, inertia, link=link)
     rng = np.random.default_rng(args.seed)
 

@@ -45,10 +45,14 @@ def from_pseudo_inertia(J):
     return np.concatenate([[J[3, 3]], J[:3, 3], [inertia_o[r, c] for r, c in INERTIA_INDEX]])
 
 
-def is_consistent(pi10, rtol=1e-12):
-    """True when the pseudo-inertia is positive definite (a body with positive mass that can exist)."""
+def is_consistent(pi10, rtol=1e-12, strict=True):
+    """True when the pseudo-inertia is positive definite (a body with positive mass that can exist).
+
+    ``strict=False`` also accepts the boundary (positive semi-definite within ``rtol``): the
+    limits of real bodies, such as a point mass or an infinitely thin rod."""
     ev = np.linalg.eigvalsh(pseudo_inertia(pi10))
-    return bool(ev[0] > rtol * max(abs(ev[-1]), 1e-300))
+    bound = rtol * max(abs(ev[-1]), 1e-300)
+    return bool(ev[0] > bound if strict else ev[0] >= -bound and ev[-1] > 0)
 
 
 _TRIL = np.tril_indices(4, -1)

@@ -271,7 +271,7 @@ def identify_payload(robot, t, q, tau, qd=None, qdd=None, tau_unloaded=None, lin
     _, s, vt = np.linalg.svd(Ww, full_matrices=False)
     keep = s > DATA_TOL * s[0]
     cov = chi2 * (vt[keep].T / s[keep] ** 2) @ vt[keep]
-    rank10, _ = visible_subspace(W[:, :10], DATA_TOL)
+    rank10, null10 = visible_subspace(W[:, :10], DATA_TOL)
     sp = np.linalg.svd(W[:, :10], compute_uv=False)
     condition = float(sp[0] / sp[rank10 - 1]) if rank10 and sp[rank10 - 1] > 0 else np.inf
 
@@ -287,6 +287,12 @@ def identify_payload(robot, t, q, tau, qd=None, qdd=None, tau_unloaded=None, lin
     full = bool(np.all(seen[:10]))
     if consistent and (not full or not cs.is_consistent(pi)):
         pi, constrained = _constrained(Ww, bw, theta, p), True
+        if not full and p == 10:
+            # keep least squares exactly in the seen directions when the constrained completion of the
+            # unseen ones makes that a possible body (boundary bodies, such as a point mass, included)
+            seen_part = pi + (theta[:10] - pi) - null10 @ (null10.T @ (theta[:10] - pi))
+            if cs.is_consistent(seen_part, rtol=1e-9, strict=False):
+                pi = seen_part
         if p > 10:
             nuisance = _refit_nuisance(Ww, bw, pi)
         if full:

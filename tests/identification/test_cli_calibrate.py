@@ -1,0 +1,96 @@
+"""``nedyn calibrate``: from logs (with and without an unloaded run), simulated, and bad input in one line."""
+
+import json
+
+import numpy as np
+import pytest
+
+import nedyn
+from nedyn.cli import main
+from nedyn.identification import experiment
+from nedyn.io import write_csv
+
+MASS, COM = 0.8, np.array([0.12, -0.04, 0.0])
+
+
+def _log(path, t, q, tau, qd=None, qdd=None):
+    n = q.shape[1]
+    cols = [t[:, None], q] + ([qd, qdd] if qd is not None else []) + [tau]
+    header = ["t"] + [f"q{i}" for i in range(1, n + 1)]
+    if qd is not None:
+        header += [f"qd{i}" for i in range(1, n + 1)] + [f"qdd{i}" for i in range(1, n + 1)]
+    header += [f"tau{i}" for i in range(1, n + 1)]
+    write_csv(str(path), header, np.hstack(cols))
+
+
+@pytest.fixture(scope="module")
+def logs(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("logs")
+    robot = nedyn.planar_2r()
+    traj = nedyn.excitation_trajectory(robot, 4.0, seed=0, iterations=5)
+    t, q, qd, qdd, tau = experiment.measure(robot.with_payload(MASS, COM), traj, 200)
+    _, _, _, _, tau_u = experiment.measure(robot, traj, 200)
+    _log(folder / "loaded.csv", t, q, tau, qd, qdd)
+    _log(folder / "positions.csv", t, q, tau)
+    _log(folder / "unloaded.csv", t, q, tau_u)
+    _log(folder / "short.csv", t[:30], q[:30], tau[:30])
+    write_csv(str(folder / "no_tau.csv"), ["t", "q1", "q2"], np.column_stack([t, q]))
+    return folder
+
+
+def test_log_with_rates(logs, tmp_path, capsys):
+    out = tmp_path / "out"
+    assert main(["calibrate", "2r", "--log", str(logs / "loaded.csv"), "--out", str(out)]) == 0
+    result = json.loads((out / "payload.json").read_text())
+    assert result["identifiable"] == ["mass", "com_x", "com_y", "izz"]
+    assert result["values"]["mass"] == pytest.approx(MASS, abs=1e-6)
+    assert result["values"]["com_z"] is None
+    assert (out / "report.md").exists() and (out / "torques.png").stat().st_size > 0
+    assert "not identifiable from this motion: com_z" in capsys.readouterr().out
+    # nothing is overwritten without --force
+    assert main(["calibrate", "2r", "--log", str(logs / "loaded.csv"), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("nedyn: error:") and "--force" in err and err.count("\n") == 1
+    assert main(["calibrate", "2r", "--log", str(logs / "loaded.csv"), "--out", str(out), "--force"]) == 0
+
+
+def test_positions_only_with_unloaded_run_and_validation(logs, tmp_path):
+    out = tmp_path / "out"
+    assert main(["calibrate", "2r", "--log", str(logs / "positions.csv"), "--unloaded", str(logs / "unloaded.csv"),
+                 "--validate", str(logs / "loaded.csv"), "--out", str(out)]) == 0
+    result = json.loads((out / "payload.json").read_text())
+    assert result["values"]["mass"] == pytest.approx(MASS, rel=1e-4)
+    assert (out / "validation.png").exists()
+    assert "Savitzky-Golay" in (out / "report.md").read_text()
+
+
+@pytest.mark.parametrize("log, message", [("no_tau.csv", "missing column 'tau1'"), ("short.csv", "too few")])
+def test_bad_logs_in_one_line(logs, tmp_path, capsys, log, message):
+    assert main(["calibrate", "2r", "--log", str(logs / log), "--out", str(tmp_path / "x")]) == 2
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1
+    assert not (tmp_path / "x").exists()
+
+
+def test_nan_in_log_is_located(logs, tmp_path, capsys):
+    text = (logs / "loaded.csv").read_text().splitlines()
+    cells = text[5].split(",")
+    cells[3] = "nan"
+    text[5] = ",".join(cells)
+    bad = tmp_path / "nan.csv"
+    bad.write_text("\n".join(text) + "\n")
+    assert main(["calibrate", "2r", "--log", str(bad), "--out", str(tmp_path / "x")]) == 2
+    assert "nan.csv:6:4" in capsys.readouterr().err
+
+
+def test_simulated_experiment(tmp_path, capsys):
+    out = tmp_path / "sim"
+    assert main(["calibrate", "2r", "--simulate", "m=0.8,com=0.12,-0.04,0,inertia=0.001,0.002,0.003",
+                 "--noise", "0.01", "--duration", "4", "--rate", "200", "--out", str(out)]) == 0
+    report = (out / "report.md").read_text()
+    assert "Controller tracking" in report and "after calibration" in report
+    assert (out / "tracking.png").exists() and (out / "excitation.csv").exists()
+    result = json.loads((out / "payload.json").read_text())
+    assert result["values"]["mass"] == pytest.approx(0.8, rel=0.02)
+    assert main(["calibrate", "2r", "--simulate", "m=0.8,bogus=1", "--out", str(tmp_path / "y")]) == 2
+    assert "bogus" in capsys.readouterr().err
