@@ -11,10 +11,11 @@ from __future__ import annotations
 import numpy as np
 
 from .dynamics import _check_frame
-from .inputs import as_joint_array, broadcast_batch, fast_vector
+from .inputs import as_joint_array, broadcast_batch
 from .kernels import crba as _kb
 from .terms import raise_state_error
 
+_F64 = np.dtype(np.float64)
 _NAMES = ("q", "qd", "tau", "f_ext")
 _NO_FEXT = np.zeros((0, 6))
 
@@ -47,15 +48,16 @@ def forward_dynamics(robot, q, qd, tau, f_ext=None, f_ext_frame="local"):
         A singular mass matrix (a joint that moves neither mass nor armature).
     """
     model = robot.compiled
-    n = model.n
-    if f_ext is None:
-        a, b, c = fast_vector(q, n), fast_vector(qd, n), fast_vector(tau, n)
-        if a is not None and b is not None and c is not None:     # the common single call, kept lean
-            qdd = np.empty(n)
-            status = _kb.forward(model.ints, model.floats, model.gravity, a, b, c, _NO_FEXT, 0, qdd)
-            if status:
-                raise_state_error(status, _NAMES)
+    if f_ext is None and type(q) is np.ndarray and type(qd) is np.ndarray and type(tau) is np.ndarray \
+            and q.dtype is _F64 and qd.dtype is _F64 and tau.dtype is _F64 and q.ndim == qd.ndim == tau.ndim == 1:
+        # the common single call, kept lean: lengths and finiteness are checked in the kernel
+        qdd = np.empty(q.shape[0])
+        status = _kb.forward_lean(model.ints, model.floats, model.gravity, q, qd, tau, qdd)
+        if status == _kb.OK:
             return qdd
+        if status != _kb.BAD_SHAPE:
+            raise_state_error(status, _NAMES)
+    n = model.n
     _check_frame(f_ext_frame, "f_ext_frame")
     arrays = [as_joint_array(x, nm, n) for x, nm in ((q, "q"), (qd, "qd"), (tau, "tau"))]
     trailing = [(n,)] * 3

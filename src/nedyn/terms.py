@@ -20,6 +20,7 @@ from .inputs import as_joint_array, broadcast_batch, fast_vector, raise_nonfinit
 from .kernels import coriolis as _kc
 from .kernels import crba as _kb
 
+_F64 = np.dtype(np.float64)
 _Q_QD = ("q", "qd")
 
 
@@ -74,6 +75,15 @@ def mass_matrix(robot, q):
         (mixed) or kg (prismatic-prismatic).  Joint armature is included on the diagonal,
         as :func:`nedyn.inverse_dynamics` adds ``armature * qdd``.
     """
+    if type(q) is np.ndarray and q.dtype is _F64 and q.ndim == 1:     # the common single call, kept lean
+        model = robot.compiled
+        n = q.shape[0]
+        out = np.empty((n, n))
+        status = _kb.crba(model.ints, model.floats, q, out)
+        if status == _kb.OK:
+            return out
+        if status != _kb.BAD_SHAPE:
+            raise_state_error(status, ("q",))
     n = robot.n
     return run_kernel(robot, (q,), ("q",), (n, n), _kb.crba, _kb.crba_batch)
 
@@ -89,6 +99,16 @@ def coriolis_matrix(robot, q, qd):
     C : ndarray, shape (..., n, n)
         N m s (revolute rows and columns).
     """
+    if type(q) is np.ndarray and type(qd) is np.ndarray and q.dtype is _F64 and qd.dtype is _F64 \
+            and q.ndim == qd.ndim == 1:                                 # the common single call, kept lean
+        model = robot.compiled
+        n = q.shape[0]
+        out = np.empty((n, n))
+        status = _kc.coriolis(model.ints, model.floats, q, qd, out)
+        if status == _kb.OK:
+            return out
+        if status != _kb.BAD_SHAPE:
+            raise_state_error(status, _Q_QD)
     n = robot.n
     return run_kernel(robot, (q, qd), _Q_QD, (n, n), _kc.coriolis, _kc.coriolis_batch)
 

@@ -10,65 +10,79 @@ because d/dt I_k = (v_k x*) I_k - I_k (v_k x).  Column j of J_k is joint j's axi
 every ancestor j of k (and Jd_k's is S_j' = v_j x S_j), so the sum over k collapses into
 composites over subtrees, I^C_i = sum I_k and Q^C_i = sum (v_k x*) I_k, built tips first:
 
-    C[j, i] = S_j . (I^C_i S_i' + Q^C_i S_i)        j an ancestor of i, or j = i
+    C[j, i] = S_j . (I^C_i S_i' + Q^C_i S_i)            j an ancestor of i, or j = i
     C[i, j] = (I^C_i S_i) . S_j' + (Q^C_i^T S_i) . S_j   j a strict ancestor of i
 
 (Featherstone's spatial algebra; the same factorisation as Echeandia and Wensing, 2021.)
-Spatial vectors here are (angular; linear).  A rigid body's inertia about the world origin
-is kept as (m, h = m c, I_O) in world axes, so that summing composites needs no transforms.
+Spatial vectors are (angular; linear).  A rigid body's inertia about the world origin is
+kept as (m, h = m c, I_O) in world axes, so summing composites needs no transforms, and
+with v = (w; vo) the 6x6 (v x*) I is kept as four 3x3 blocks:
+
+    Q11 = [w x] I_O - [vo x][h x]    Q12 = [w x][h x] + m [vo x]
+    Q21 = -[w x][h x]                Q22 = m [w x]          ([a x][b x] = b a^T - (a.b) 1)
 """
 
 import numpy as np
 from numba import njit, prange
 
 from ..model import ARMATURE
-from .rne import OK, BAD_Q, BAD_QD, _U, _M, _C, _I, _nonfinite, chunks, forward_pass, workspace
-from .vec3 import add_cross, add_matvec, cross, dot, matvec
-
-_jit = dict(cache=True, nogil=True)
+from .crba import load_inertia
+from .rne import OK, BAD_Q, BAD_QD, BAD_SHAPE, _U, _M, _C, _jit, _inl, _nonfinite, chunks, forward_pass, \
+    inertia_of, workspace
+from .vec3 import load, load_mat, mm, mt, mtv, mv, vadd, vcross, vdot, vscale, vsub
 
 
 @njit(**_jit)
 def coriolis_workspace(n):
-    """Per-body world-frame scratch: S, S', v (n+1, 6) each; composite inertia (n+1, 13); Q^C (n+1, 6, 6);
-    3-vector and 6-vector rows."""
-    return np.zeros((3, n + 1, 6)), np.zeros((n + 1, 13)), np.zeros((n + 1, 6, 6)), np.zeros((8, 3)), np.zeros((5, 6))
+    """Per-body world-frame scratch, one allocation: S and S' (n+1, 12), composite inertia (n+1, 13), Q^C (n+1, 36)."""
+    buf = np.zeros((n + 1) * (12 + 13 + 36))
+    motion = buf[:12 * (n + 1)].reshape((n + 1, 12))
+    icomp = buf[12 * (n + 1):25 * (n + 1)].reshape((n + 1, 13))
+    qcomp = buf[25 * (n + 1):].reshape((n + 1, 36))
+    return motion, icomp, qcomp
 
 
-@njit(**_jit)
-def inertia_times(comp, x, out):
-    """out = I x for a rigid-body inertia comp = (m, h, I_O): (I_O xa + h x xl ; m xl - h x xa)."""
-    h = comp[1:4]
-    inertia = comp[4:13].reshape((3, 3))
-    matvec(inertia, x[0:3], out[0:3])
-    add_cross(h, x[3:6], out[0:3])
+@njit(**_inl)
+def _skew(a):
+    return ((0.0, -a[2], a[1]), (a[2], 0.0, -a[0]), (-a[1], a[0], 0.0))
+
+
+@njit(**_inl)
+def _cross_cross(a, b):
+    """[a x][b x] = b a^T - (a.b) 1."""
+    d = vdot(a, b)
+    return ((b[0] * a[0] - d, b[0] * a[1], b[0] * a[2]),
+            (b[1] * a[0], b[1] * a[1] - d, b[1] * a[2]),
+            (b[2] * a[0], b[2] * a[1], b[2] * a[2] - d))
+
+
+@njit(**_inl)
+def _store_block(arr, k, offset, m):
     for r in range(3):
-        out[3 + r] = comp[0] * x[3 + r]
-    add_cross(x[0:3], h, out[3:6])
+        for c in range(3):
+            arr[k, offset + 3 * r + c] = m[r][c]
 
 
-@njit(**_jit)
-def world_inertia(floats, i, rot_w, p_w, comp, tmp):
-    """comp = (m, m c_w, I_O) of body i about the world origin, world axes."""
-    row = floats[i]
-    m = row[_M]
-    c_w = tmp[0]
-    matvec(rot_w, row[_C:_C + 3], c_w)
-    for r in range(3):
-        c_w[r] += p_w[r]
-    cc = dot(c_w, c_w)
-    comp[0] = m
-    for r in range(3):
-        comp[1 + r] = m * c_w[r]
-    for r in range(3):
-        for k in range(3):      # tmp[1] = row r of R I_c
-            tmp[1, k] = rot_w[r, 0] * row[_I + k] + rot_w[r, 1] * row[_I + 3 + k] + rot_w[r, 2] * row[_I + 6 + k]
-        for k in range(3):
-            v = tmp[1, 0] * rot_w[k, 0] + tmp[1, 1] * rot_w[k, 1] + tmp[1, 2] * rot_w[k, 2] - m * c_w[r] * c_w[k]
-            comp[4 + 3 * r + k] = v + (m * cc if r == k else 0.0)
+@njit(**_inl)
+def _load_block(arr, k, offset):
+    o = offset
+    return ((arr[k, o], arr[k, o + 1], arr[k, o + 2]), (arr[k, o + 3], arr[k, o + 4], arr[k, o + 5]),
+            (arr[k, o + 6], arr[k, o + 7], arr[k, o + 8]))
 
 
-@njit(**_jit)
+@njit(**_inl)
+def _load6(arr, k, offset):
+    return (arr[k, offset], arr[k, offset + 1], arr[k, offset + 2]), \
+        (arr[k, offset + 3], arr[k, offset + 4], arr[k, offset + 5])
+
+
+@njit(**_inl)
+def _inertia_times(m, h, io, xa, xl):
+    """I x for a rigid-body inertia (m, h, I_O) and motion (xa; xl): (I_O xa + h x xl ; m xl - h x xa)."""
+    return vadd(mv(io, xa), vcross(h, xl)), vsub(vscale(m, xl), vcross(h, xa))
+
+
+@njit(**_inl)
 def coriolis_sample(ints, floats, q, qd, ws, cws, cor):
     """C(q, qd) (n, n) into ``cor`` for one state."""
     if _nonfinite(q):
@@ -76,82 +90,93 @@ def coriolis_sample(ints, floats, q, qd, ws, cws, cor):
     if _nonfinite(qd):
         return BAD_QD
     n = ints.shape[0]
-    vec6, icomp, qcomp, tmp, six = cws
-    s_, sd, vel = vec6[0], vec6[1], vec6[2]
-    zero = tmp[7]
-    zero[:] = 0.0
+    motion, icomp, qcomp = cws
+    zero = (0.0, 0.0, 0.0)
     forward_pass(ints, floats, zero, q, qd, qd, ws)     # only poses and velocities are used
     rot_w, vecs = ws[1], ws[2]
-    p_w, w, v = vecs[1], vecs[2], vecs[4]
-    y, col, f, g, h = six[0], six[1], six[2], six[3], six[4]
     for i in range(n):
         k = i + 1
+        rw, pw = load_mat(rot_w, k), load(vecs[1], k)
         # spatial velocity about the world origin: (w_w ; v_w + p_w x w_w)
-        matvec(rot_w[k], w[k], vel[k, 0:3])
-        matvec(rot_w[k], v[k], vel[k, 3:6])
-        add_cross(p_w[k], vel[k, 0:3], vel[k, 3:6])
-        uw = tmp[2]
-        matvec(rot_w[k], floats[i, _U:_U + 3], uw)
+        ww = mv(rw, load(vecs[2], k))
+        vo = vadd(mv(rw, load(vecs[4], k)), vcross(pw, ww))
+        uw = mv(rw, (floats[i, _U], floats[i, _U + 1], floats[i, _U + 2]))
         if ints[i, 1] == 0:     # revolute about the axis through p_w: (u ; p_w x u)
-            s_[k, 0:3] = uw
-            cross(p_w[k], uw, s_[k, 3:6])
+            sa, sl = uw, vcross(pw, uw)
         else:
-            s_[k, 0:3] = 0.0
-            s_[k, 3:6] = uw
+            sa, sl = zero, uw
         # S' = v x S (motion cross product)
-        cross(vel[k, 0:3], s_[k, 0:3], sd[k, 0:3])
-        cross(vel[k, 0:3], s_[k, 3:6], sd[k, 3:6])
-        add_cross(vel[k, 3:6], s_[k, 0:3], sd[k, 3:6])
-        world_inertia(floats, i, rot_w[k], p_w[k], icomp[k], tmp)
-        # Q = (v x*) I, column by column: (v x*) f = (w x fa + vo x fl ; w x fl)
-        for c in range(6):
-            col[:] = 0.0
-            col[c] = 1.0
-            inertia_times(icomp[k], col, y)
-            cross(vel[k, 0:3], y[0:3], tmp[3])
-            add_cross(vel[k, 3:6], y[3:6], tmp[3])
-            cross(vel[k, 0:3], y[3:6], tmp[4])
-            for r in range(3):
-                qcomp[k, r, c] = tmp[3, r]
-                qcomp[k, 3 + r, c] = tmp[4, r]
+        sda, sdl = vcross(ww, sa), vadd(vcross(ww, sl), vcross(vo, sa))
+        for r in range(3):
+            motion[k, r], motion[k, 3 + r], motion[k, 6 + r], motion[k, 9 + r] = sa[r], sl[r], sda[r], sdl[r]
+        # the body's inertia about the world origin, world axes
+        m = floats[i, _M]
+        cw = vadd(mv(rw, (floats[i, _C], floats[i, _C + 1], floats[i, _C + 2])), pw)
+        h = vscale(m, cw)
+        io = mm(mm(rw, inertia_of(floats, i)), mt(rw))
+        cc = vdot(cw, cw)
+        icomp[k, 0] = m
+        for r in range(3):
+            icomp[k, 1 + r] = h[r]
+            for c in range(3):
+                icomp[k, 4 + 3 * r + c] = io[r][c] - m * cw[r] * cw[c] + (m * cc if r == c else 0.0)
+        _, _, io = load_inertia(icomp, k)
+        wh = _cross_cross(ww, h)
+        vh = _cross_cross(vo, h)
+        wio = mm(_skew(ww), io)
+        svo, sww = _skew(vo), _skew(ww)
+        for r in range(3):
+            for c in range(3):
+                qcomp[k, 3 * r + c] = wio[r][c] - vh[r][c]
+                qcomp[k, 9 + 3 * r + c] = wh[r][c] + m * svo[r][c]
+                qcomp[k, 18 + 3 * r + c] = -wh[r][c]
+                qcomp[k, 27 + 3 * r + c] = m * sww[r][c]
         for j in range(n):
             cor[i, j] = 0.0
     for i in range(n - 1, -1, -1):
         k, kp = i + 1, ints[i, 0] + 1
-        inertia_times(icomp[k], sd[k], f)
-        inertia_times(icomp[k], s_[k], g)
-        for r in range(6):
-            acc_f, acc_h = 0.0, 0.0
-            for c in range(6):
-                acc_f += qcomp[k, r, c] * s_[k, c]
-                acc_h += qcomp[k, c, r] * s_[k, c]
-            f[r] += acc_f
-            h[r] = acc_h
-        cor[i, i] = _dot6(s_[k], f)
+        m, h, io = load_inertia(icomp, k)
+        q11, q12 = _load_block(qcomp, k, 0), _load_block(qcomp, k, 9)
+        q21, q22 = _load_block(qcomp, k, 18), _load_block(qcomp, k, 27)
+        sa, sl = _load6(motion, k, 0)
+        sda, sdl = _load6(motion, k, 6)
+        fa, fl = _inertia_times(m, h, io, sda, sdl)
+        fa, fl = vadd(fa, vadd(mv(q11, sa), mv(q12, sl))), vadd(fl, vadd(mv(q21, sa), mv(q22, sl)))
+        ga, gl = _inertia_times(m, h, io, sa, sl)
+        ha, hl = vadd(mtv(q11, sa), mtv(q21, sl)), vadd(mtv(q12, sa), mtv(q22, sl))
+        cor[i, i] = vdot(sa, fa) + vdot(sl, fl)
         j = ints[i, 0]
         while j >= 0:
-            cor[j, i] = _dot6(s_[j + 1], f)
-            cor[i, j] = _dot6(g, sd[j + 1]) + _dot6(h, s_[j + 1])
+            ja, jl = _load6(motion, j + 1, 0)
+            jda, jdl = _load6(motion, j + 1, 6)
+            cor[j, i] = vdot(ja, fa) + vdot(jl, fl)
+            cor[i, j] = vdot(ga, jda) + vdot(gl, jdl) + vdot(ha, ja) + vdot(hl, jl)
             j = ints[j, 0]
         if kp > 0:
             for r in range(13):
                 icomp[kp, r] += icomp[k, r]
-            for r in range(6):
-                for c in range(6):
-                    qcomp[kp, r, c] += qcomp[k, r, c]
+            for r in range(36):
+                qcomp[kp, r] += qcomp[k, r]
     return OK
 
 
 @njit(**_jit)
-def _dot6(a, b):
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3] + a[4] * b[4] + a[5] * b[5]
+def coriolis(ints, floats, q, qd, cor):
+    """Single-sample Coriolis matrix; returns a status code (BAD_SHAPE for wrong lengths)."""
+    n = ints.shape[0]
+    if q.shape[0] != n or qd.shape[0] != n or cor.shape[0] != n or cor.shape[1] != n:
+        return BAD_SHAPE
+    return coriolis_sample(ints, floats, q, qd, workspace(n), coriolis_workspace(n), cor)
 
 
 @njit(**_jit)
-def coriolis(ints, floats, q, qd, cor):
-    """Single-sample Coriolis matrix; returns a status code."""
-    n = ints.shape[0]
-    return coriolis_sample(ints, floats, q, qd, workspace(n), coriolis_workspace(n), cor)
+def coriolis_range(ints, floats, q, qd, cor, start, stop):
+    ws, cws = workspace(ints.shape[0]), coriolis_workspace(ints.shape[0])
+    for s in range(start, stop):
+        status = coriolis_sample(ints, floats, q[s], qd[s], ws, cws, cor[s])
+        if status != OK:
+            return status, s
+    return OK, 0
 
 
 @njit(parallel=True, **_jit)
@@ -161,48 +186,33 @@ def coriolis_batch(ints, floats, q, qd, cor):
     status = np.zeros(bounds.shape[0] - 1, dtype=np.int64)
     where = np.zeros(bounds.shape[0] - 1, dtype=np.int64)
     for c in prange(bounds.shape[0] - 1):
-        ws, cws = workspace(ints.shape[0]), coriolis_workspace(ints.shape[0])
-        for s in range(bounds[c], bounds[c + 1]):
-            st = coriolis_sample(ints, floats, q[s], qd[s], ws, cws, cor[s])
-            if st != OK:
-                status[c], where[c] = st, s
-                break
+        status[c], where[c] = coriolis_range(ints, floats, q, qd, cor, bounds[c], bounds[c + 1])
     for c in range(status.shape[0]):
         if status[c] != OK:
             return status[c], where[c]
     return OK, 0
 
 
-@njit(**_jit)
+@njit(**_inl)
 def energy_sample(ints, floats, gravity, q, qd, ws, out):
     """out = (kinetic, potential) energy (J) of one state; armature counts as rotor kinetic energy."""
     if _nonfinite(q):
         return BAD_Q
     if _nonfinite(qd):
         return BAD_QD
+    forward_pass(ints, floats, (0.0, 0.0, 0.0), q, qd, qd, ws)      # poses and velocities
     rot_w, vecs = ws[1], ws[2]
-    tmp = vecs[8]
-    for r in range(3):
-        tmp[0, r] = 0.0
-    # tmp[0] is the (zero) base acceleration: forward_pass reads it before using tmp as its own scratch
-    forward_pass(ints, floats, tmp[0], q, qd, qd, ws)
-    p_w, w, v = vecs[1], vecs[2], vecs[4]
+    g = (gravity[0], gravity[1], gravity[2])
     kinetic, potential = 0.0, 0.0
     for i in range(ints.shape[0]):
         k = i + 1
-        row = floats[i]
-        c = row[_C:_C + 3]
-        # centre-of-mass velocity v + w x c; rotational part w . I_c w
-        cross(w[k], c, tmp[1])
-        for r in range(3):
-            tmp[1, r] += v[k, r]
-        matvec(row[_I:_I + 9].reshape((3, 3)), w[k], tmp[2])
-        kinetic += 0.5 * (row[_M] * dot(tmp[1], tmp[1]) + dot(w[k], tmp[2])) + 0.5 * row[ARMATURE] * qd[i] * qd[i]
+        c = (floats[i, _C], floats[i, _C + 1], floats[i, _C + 2])
+        w = load(vecs[2], k)
+        vc = vadd(load(vecs[4], k), vcross(w, c))       # centre-of-mass velocity v + w x c
+        kinetic += 0.5 * (floats[i, _M] * vdot(vc, vc) + vdot(w, mv(inertia_of(floats, i), w))) \
+            + 0.5 * floats[i, ARMATURE] * qd[i] * qd[i]
         # centre of mass in world coordinates: p_w + R_w c
-        for r in range(3):
-            tmp[3, r] = p_w[k, r]
-        add_matvec(rot_w[k], c, tmp[3])
-        potential -= row[_M] * dot(gravity, tmp[3])
+        potential -= floats[i, _M] * vdot(g, vadd(load(vecs[1], k), mv(load_mat(rot_w, k), c)))
     out[0] = kinetic
     out[1] = potential
     return OK
@@ -211,7 +221,20 @@ def energy_sample(ints, floats, gravity, q, qd, ws, out):
 @njit(**_jit)
 def energy(ints, floats, gravity, q, qd, out):
     """Single-sample energies (kinetic, potential) into ``out`` (2,)."""
-    return energy_sample(ints, floats, gravity, q, qd, workspace(ints.shape[0]), out)
+    n = ints.shape[0]
+    if q.shape[0] != n or qd.shape[0] != n:
+        return BAD_SHAPE
+    return energy_sample(ints, floats, gravity, q, qd, workspace(n), out)
+
+
+@njit(**_jit)
+def energy_range(ints, floats, gravity, q, qd, out, start, stop):
+    ws = workspace(ints.shape[0])
+    for s in range(start, stop):
+        status = energy_sample(ints, floats, gravity, q[s], qd[s], ws, out[s])
+        if status != OK:
+            return status, s
+    return OK, 0
 
 
 @njit(parallel=True, **_jit)
@@ -221,12 +244,7 @@ def energy_batch(ints, floats, gravity, q, qd, out):
     status = np.zeros(bounds.shape[0] - 1, dtype=np.int64)
     where = np.zeros(bounds.shape[0] - 1, dtype=np.int64)
     for c in prange(bounds.shape[0] - 1):
-        ws = workspace(ints.shape[0])
-        for s in range(bounds[c], bounds[c + 1]):
-            st = energy_sample(ints, floats, gravity, q[s], qd[s], ws, out[s])
-            if st != OK:
-                status[c], where[c] = st, s
-                break
+        status[c], where[c] = energy_range(ints, floats, gravity, q, qd, out, bounds[c], bounds[c + 1])
     for c in range(status.shape[0]):
         if status[c] != OK:
             return status[c], where[c]

@@ -29,14 +29,12 @@ import numpy as np
 from numba import njit, prange
 
 from ..model import ARMATURE
-from .rne import (OK, BAD_Q, BAD_QD, BAD_QDD, BAD_FEXT, _U, _M, _C, _I, _nonfinite, backward_pass, chunks,
-                  forward_pass, joint_transform, workspace)
-from .vec3 import add_cross, cross, dot, matvec, scaled
+from .rne import (OK, BAD_Q, BAD_QD, BAD_QDD, BAD_FEXT, BAD_SHAPE, _U, _M, _C, _I, _jit, _inl, _nonfinite,
+                  backward_pass, chunks, forward_pass, joint_motion, workspace)
+from .vec3 import load, load_mat, mm, mt, mv, vadd, vcross, vdot, vscale
 
-SINGULAR = 5           # status: the mass matrix is not positive definite
+SINGULAR = 6           # status: the mass matrix is not positive definite
 BAD_TAU = BAD_QDD      # tau takes qdd's place in the argument list of the forward kernels
-
-_jit = dict(cache=True, nogil=True)
 
 # A pivot below this fraction of the largest diagonal entry of M is taken as zero.
 PIVOT_RTOL = 1e-12
@@ -44,94 +42,87 @@ PIVOT_RTOL = 1e-12
 
 @njit(**_jit)
 def composite_workspace(n):
-    """Scratch for one sample: composite inertias (n+1, 13) = (m, h (3), I_O (3x3)), 3-vector rows, zeros (n,)."""
-    return np.zeros((n + 1, 13)), np.zeros((6, 3)), np.zeros(n)
+    """Scratch for one sample, one allocation: composite inertias (n+1, 13) = (m, h, I_O), zeros (n,), M (n, n)."""
+    buf = np.zeros(13 * (n + 1) + n + n * n)
+    comp = buf[:13 * (n + 1)].reshape((n + 1, 13))
+    zero = buf[13 * (n + 1):13 * (n + 1) + n]
+    mass = buf[13 * (n + 1) + n:].reshape((n, n))
+    return comp, zero, mass
 
 
-@njit(**_jit)
-def body_inertia(floats, i, out):
-    """out = (m, m c, I_O): body i's own inertia about its frame origin (parallel axes from the centre of mass)."""
-    row = floats[i]
-    m = row[_M]
-    out[0] = m
-    cc = 0.0
+@njit(**_inl)
+def load_inertia(comp, k):
+    """Row k of a composite array as (m, h, I_O) tuples."""
+    return comp[k, 0], (comp[k, 1], comp[k, 2], comp[k, 3]), \
+        ((comp[k, 4], comp[k, 5], comp[k, 6]), (comp[k, 7], comp[k, 8], comp[k, 9]),
+         (comp[k, 10], comp[k, 11], comp[k, 12]))
+
+
+@njit(**_inl)
+def body_inertia(floats, i, comp, k):
+    """comp[k] = (m, m c, I_O): body i's own inertia about its frame origin (parallel axes from the centre of mass)."""
+    m = floats[i, _M]
+    c = (floats[i, _C], floats[i, _C + 1], floats[i, _C + 2])
+    cc = vdot(c, c)
+    comp[k, 0] = m
     for r in range(3):
-        out[1 + r] = m * row[_C + r]
-        cc += row[_C + r] * row[_C + r]
-    for r in range(3):
-        for k in range(3):
-            out[4 + 3 * r + k] = row[_I + 3 * r + k] - m * row[_C + r] * row[_C + k] + (m * cc if r == k else 0.0)
+        comp[k, 1 + r] = m * c[r]
+        for s in range(3):
+            comp[k, 4 + 3 * r + s] = floats[i, _I + 3 * r + s] - m * c[r] * c[s] + (m * cc if r == s else 0.0)
 
 
-@njit(**_jit)
-def add_transformed_inertia(child, rot, p, parent, tmp):
-    """parent += child moved from the child's frame into the parent's (rot, p: child pose in the parent)."""
-    m = child[0]
-    hh = tmp[0]
-    matvec(rot, child[1:4], hh)
-    ph = dot(p, hh)
-    pp = dot(p, p)
-    parent[0] += m
-    for r in range(3):
-        parent[1 + r] += hh[r] + m * p[r]
-    for r in range(3):
-        # row r of R I_O: tmp[1]
-        for k in range(3):
-            tmp[1, k] = rot[r, 0] * child[4 + k] + rot[r, 1] * child[7 + k] + rot[r, 2] * child[10 + k]
-        for k in range(3):
-            v = tmp[1, 0] * rot[k, 0] + tmp[1, 1] * rot[k, 1] + tmp[1, 2] * rot[k, 2]
-            v -= m * p[r] * p[k] + p[r] * hh[k] + hh[r] * p[k]
-            if r == k:
-                v += m * pp + 2.0 * ph
-            parent[4 + 3 * r + k] += v
+@njit(**_inl)
+def add_transformed_inertia(m, h, io, r, p, comp, kp):
+    """comp[kp] += the composite (m, h, io) moved from a child's frame into its parent's (r, p: child pose)."""
+    hh = mv(r, h)
+    rir = mm(mm(r, io), mt(r))
+    pp, ph = vdot(p, p), vdot(p, hh)
+    comp[kp, 0] += m
+    for a in range(3):
+        comp[kp, 1 + a] += hh[a] + m * p[a]
+        for b in range(3):
+            comp[kp, 4 + 3 * a + b] += rir[a][b] - m * p[a] * p[b] - p[a] * hh[b] - hh[a] * p[b] \
+                + (m * pp + 2.0 * ph if a == b else 0.0)
 
 
-@njit(**_jit)
-def unit_motion_force(comp, jtype, u, f, nm):
-    """Force (f, nm) about the frame origin that composite ``comp`` needs for a unit rate of a joint with axis u."""
-    if jtype == 0:
-        cross(u, comp[1:4], f)
-        inertia = comp[4:13].reshape((3, 3))
-        matvec(inertia, u, nm)
-    else:
-        scaled(comp[0], u, f)
-        cross(comp[1:4], u, nm)
-
-
-@njit(**_jit)
-def crba_pass(ints, floats, rot, p, comp, tmp, mass):
+@njit(**_inl)
+def crba_pass(ints, floats, rot, p, comp, mass):
     """Backward pass of the composite rigid body algorithm: fills ``mass`` (n, n), armature on the diagonal.
 
     ``rot``, ``p``: per-body parent <- child rotation and child origin (rows i + 1, as in the RNE workspace).
     """
     n = ints.shape[0]
     for i in range(n):
-        body_inertia(floats, i, comp[i + 1])
+        body_inertia(floats, i, comp, i + 1)
         for j in range(n):
             mass[i, j] = 0.0
-    f, nm = tmp[2], tmp[3]
     for i in range(n - 1, -1, -1):
         k, kp = i + 1, ints[i, 0] + 1
-        unit_motion_force(comp[k], ints[i, 1], floats[i, _U:_U + 3], f, nm)
-        mass[i, i] = dot(floats[i, _U:_U + 3], nm if ints[i, 1] == 0 else f) + floats[i, ARMATURE]
-        # carry the force up the chain: f' = R f ; n' = R n + p x f'
+        m, h, io = load_inertia(comp, k)
+        u = (floats[i, _U], floats[i, _U + 1], floats[i, _U + 2])
+        if ints[i, 1] == 0:      # the subtree's force for a unit rate of joint i, about its origin
+            f, nm = vcross(u, h), mv(io, u)
+            mass[i, i] = vdot(u, nm) + floats[i, ARMATURE]
+        else:
+            f, nm = vscale(m, u), vcross(h, u)
+            mass[i, i] = vdot(u, f) + floats[i, ARMATURE]
+        # carry it up the chain: f' = R f ; n' = R n + p x f' ; project on each ancestor's axis
         j, kk = ints[i, 0], k
         while j >= 0:
-            matvec(rot[kk], f, tmp[4])
-            matvec(rot[kk], nm, tmp[5])
-            add_cross(p[kk], tmp[4], tmp[5])
-            scaled(1.0, tmp[4], f)
-            scaled(1.0, tmp[5], nm)
-            value = dot(floats[j, _U:_U + 3], nm if ints[j, 1] == 0 else f)
+            r = load_mat(rot, kk)
+            f = mv(r, f)
+            nm = vadd(mv(r, nm), vcross(load(p, kk), f))
+            uj = (floats[j, _U], floats[j, _U + 1], floats[j, _U + 2])
+            value = vdot(uj, nm) if ints[j, 1] == 0 else vdot(uj, f)
             mass[i, j] = value
             mass[j, i] = value
             kk = j + 1
             j = ints[j, 0]
         if kp > 0:
-            add_transformed_inertia(comp[k], rot[k], p[k], comp[kp], tmp)
+            add_transformed_inertia(m, h, io, load_mat(rot, k), load(p, k), comp, kp)
 
 
-@njit(**_jit)
+@njit(**_inl)
 def ltl_factor(ints, mass):
     """In place M = L^T L along the parent array (L lower triangular, nonzero only towards ancestors).
 
@@ -143,10 +134,11 @@ def ltl_factor(ints, mass):
     for k in range(n - 1, -1, -1):
         if not mass[k, k] > PIVOT_RTOL * scale:
             return SINGULAR
-        mass[k, k] = math.sqrt(mass[k, k])
+        d = math.sqrt(mass[k, k])
+        mass[k, k] = d
         i = ints[k, 0]
         while i >= 0:
-            mass[k, i] /= mass[k, k]
+            mass[k, i] /= d
             i = ints[i, 0]
         i = ints[k, 0]
         while i >= 0:
@@ -158,7 +150,7 @@ def ltl_factor(ints, mass):
     return OK
 
 
-@njit(**_jit)
+@njit(**_inl)
 def ltl_solve(ints, factor, x):
     """In place x <- M^-1 x from the factor of :func:`ltl_factor`."""
     n = ints.shape[0]
@@ -176,22 +168,38 @@ def ltl_solve(ints, factor, x):
         x[i] /= factor[i, i]
 
 
-@njit(**_jit)
-def mass_matrix_sample(ints, floats, q, ws, cws, mass):
+@njit(**_inl)
+def mass_matrix_sample(ints, floats, q, ws, comp, mass):
     if _nonfinite(q):
         return BAD_Q
     rot, p = ws[0], ws[2][0]
     for i in range(ints.shape[0]):
-        joint_transform(floats, ints[i, 1], i, q[i], rot[i + 1], p[i + 1])
-    crba_pass(ints, floats, rot, p, cws[0], cws[1], mass)
+        r, pk = joint_motion(floats, ints[i, 1], i, q[i])
+        for a in range(3):
+            p[i + 1, a] = pk[a]
+            for b in range(3):
+                rot[i + 1, a, b] = r[a][b]
+    crba_pass(ints, floats, rot, p, comp, mass)
     return OK
 
 
 @njit(**_jit)
 def crba(ints, floats, q, mass):
-    """Single-sample mass matrix (n, n) into ``mass``; returns a status code."""
+    """Single-sample mass matrix (n, n) into ``mass``; returns a status code (BAD_SHAPE for wrong lengths)."""
     n = ints.shape[0]
-    return mass_matrix_sample(ints, floats, q, workspace(n), composite_workspace(n), mass)
+    if q.shape[0] != n or mass.shape[0] != n or mass.shape[1] != n:
+        return BAD_SHAPE
+    return mass_matrix_sample(ints, floats, q, workspace(n), composite_workspace(n)[0], mass)
+
+
+@njit(**_jit)
+def crba_range(ints, floats, q, mass, start, stop):
+    ws, (comp, _, _) = workspace(ints.shape[0]), composite_workspace(ints.shape[0])
+    for s in range(start, stop):
+        status = mass_matrix_sample(ints, floats, q[s], ws, comp, mass[s])
+        if status != OK:
+            return status, s
+    return OK, 0
 
 
 @njit(parallel=True, **_jit)
@@ -201,21 +209,16 @@ def crba_batch(ints, floats, q, mass):
     status = np.zeros(bounds.shape[0] - 1, dtype=np.int64)
     where = np.zeros(bounds.shape[0] - 1, dtype=np.int64)
     for c in prange(bounds.shape[0] - 1):
-        ws, cws = workspace(ints.shape[0]), composite_workspace(ints.shape[0])
-        for s in range(bounds[c], bounds[c + 1]):
-            st = mass_matrix_sample(ints, floats, q[s], ws, cws, mass[s])
-            if st != OK:
-                status[c], where[c] = st, s
-                break
+        status[c], where[c] = crba_range(ints, floats, q, mass, bounds[c], bounds[c + 1])
     for c in range(status.shape[0]):
         if status[c] != OK:
             return status[c], where[c]
     return OK, 0
 
 
-@njit(**_jit)
-def forward_sample(ints, floats, gravity, q, qd, tau, fext, fext_world, ws, cws, mass, qdd):
-    """qdd = (M + armature)^-1 (tau - b(q, qd, f_ext)) for one state; ``mass`` is scratch (n, n)."""
+@njit(**_inl)
+def forward_sample(ints, floats, gravity, q, qd, tau, fext, fext_world, ws, cws, qdd):
+    """qdd = (M + armature)^-1 (tau - b(q, qd, f_ext)) for one state."""
     if _nonfinite(q):
         return BAD_Q
     if _nonfinite(qd):
@@ -225,12 +228,13 @@ def forward_sample(ints, floats, gravity, q, qd, tau, fext, fext_world, ws, cws,
     if _nonfinite(fext):
         return BAD_FEXT
     n = ints.shape[0]
-    zero = cws[2]
-    forward_pass(ints, floats, -gravity, q, qd, zero, ws)
+    comp, zero, mass = cws
+    base_acc = (-gravity[0], -gravity[1], -gravity[2])
+    forward_pass(ints, floats, base_acc, q, qd, zero, ws, fext_world)
     backward_pass(ints, floats, q, qd, zero, fext, fext_world, ws, qdd)    # qdd <- b(q, qd, f_ext)
     for i in range(n):
         qdd[i] = tau[i] - qdd[i]
-    crba_pass(ints, floats, ws[0], ws[2][0], cws[0], cws[1], mass)
+    crba_pass(ints, floats, ws[0], ws[2][0], comp, mass)
     status = ltl_factor(ints, mass)
     if status != OK:
         return status
@@ -242,8 +246,32 @@ def forward_sample(ints, floats, gravity, q, qd, tau, fext, fext_world, ws, cws,
 def forward(ints, floats, gravity, q, qd, tau, fext, opts, qdd):
     """Single-sample forward dynamics.  ``opts`` bit 0: external wrenches in world axes."""
     n = ints.shape[0]
+    if q.shape[0] != n or qd.shape[0] != n or tau.shape[0] != n or qdd.shape[0] != n:
+        return BAD_SHAPE
     return forward_sample(ints, floats, gravity, q, qd, tau, fext, opts & 1, workspace(n), composite_workspace(n),
-                          np.empty((n, n)), qdd)
+                          qdd)
+
+
+@njit(**_jit)
+def forward_lean(ints, floats, gravity, q, qd, tau, qdd):
+    """The common single call (no external wrench), with fewer arguments to pass; BAD_SHAPE for wrong lengths."""
+    n = ints.shape[0]
+    if q.shape[0] != n or qd.shape[0] != n or tau.shape[0] != n or qdd.shape[0] != n:
+        return BAD_SHAPE
+    ws = workspace(n)
+    return forward_sample(ints, floats, gravity, q, qd, tau, ws[2][0, :0, :], 0, ws, composite_workspace(n), qdd)
+
+
+@njit(**_jit)
+def forward_range(ints, floats, gravity, q, qd, tau, fext, opts, qdd, start, stop):
+    ws, cws = workspace(ints.shape[0]), composite_workspace(ints.shape[0])
+    no_rows = ws[2][0, :0, :]
+    for s in range(start, stop):
+        fe = fext[s] if fext.shape[0] > 0 else no_rows
+        status = forward_sample(ints, floats, gravity, q[s], qd[s], tau[s], fe, opts & 1, ws, cws, qdd[s])
+        if status != OK:
+            return status, s
+    return OK, 0
 
 
 @njit(parallel=True, **_jit)
@@ -252,16 +280,9 @@ def forward_batch(ints, floats, gravity, q, qd, tau, fext, opts, qdd):
     bounds = chunks(q.shape[0])
     status = np.zeros(bounds.shape[0] - 1, dtype=np.int64)
     where = np.zeros(bounds.shape[0] - 1, dtype=np.int64)
-    no_fext = np.zeros((0, 6))
-    n = ints.shape[0]
     for c in prange(bounds.shape[0] - 1):
-        ws, cws, mass = workspace(n), composite_workspace(n), np.empty((n, n))
-        for s in range(bounds[c], bounds[c + 1]):
-            fe = fext[s] if fext.shape[0] > 0 else no_fext
-            st = forward_sample(ints, floats, gravity, q[s], qd[s], tau[s], fe, opts & 1, ws, cws, mass, qdd[s])
-            if st != OK:
-                status[c], where[c] = st, s
-                break
+        status[c], where[c] = forward_range(ints, floats, gravity, q, qd, tau, fext, opts, qdd, bounds[c],
+                                            bounds[c + 1])
     for c in range(status.shape[0]):
         if status[c] != OK:
             return status[c], where[c]
