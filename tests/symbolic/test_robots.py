@@ -139,3 +139,22 @@ def test_expansion_guard():
     links = [DHLink(a=0.1, alpha=0.3, mass=1.0, inertia=np.eye(3) * 0.01) for _ in range(6)]
     with pytest.raises(ValueError, match="simplify=True"):
         derive(from_dh(links), simplify=True)
+
+
+def test_unsimplified_decomposition_matches_numeric_terms(rng):
+    """Puma 560's first four links, nested expressions: M and gravity against CRBA and RNE at rest."""
+    import os
+
+    from nedyn.robot_io import load_robot
+
+    puma = load_robot(os.path.join(os.path.dirname(__file__), "..", "..", "examples", "puma560.toml"))
+    robot = Robot(puma.bodies[:4], gravity=puma.gravity)
+    eom = derive(robot)
+    assert not eom.simplified
+    args = [list(eom.q), list(eom.qd)]
+    M = sp.lambdify(args, eom.M, "numpy", cse=True)
+    G = sp.lambdify(args, list(eom.gravity), "numpy", cse=True)
+    for _ in range(5):
+        q, qd = rng.normal(size=(2, 4))
+        np.testing.assert_allclose(M(q, qd), nedyn.mass_matrix(robot, q), rtol=1e-9, atol=1e-9)
+        np.testing.assert_allclose(G(q, qd), nedyn.gravity_torques(robot, q), rtol=1e-9, atol=1e-9)

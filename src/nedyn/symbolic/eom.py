@@ -20,7 +20,6 @@ from .algebra import display_form, normal_form
 
 TERMS = ("tau", "M", "centripetal", "coriolis", "gravity", "C")
 _TERM_RE = re.compile(r"^\s*([A-Za-z_]\w*)\s*\[\s*(-?\d+)\s*(?:,\s*(-?\d+)\s*)?\]\s*$")
-_MAX_PRINTED = 4000     # characters of one printed entry before it is summarised
 
 
 class TermCheck:
@@ -100,15 +99,20 @@ class EquationsOfMotion:
         j, n, tau = self._joints, self._joints.n, self._rigid
         if name == "tau":
             return sp.Matrix([t + f for t, f in zip(tau, self.friction)])
-        if name == "M":
-            return sp.Matrix(n, n, lambda i, k: sp.diff(tau[i], j.qdd[k]))
-        if name == "centripetal":
-            return sp.Matrix(n, n, lambda i, k: sp.diff(tau[i], j.qd[k], 2) / 2)
-        if name == "coriolis":
-            return sp.Matrix(n, len(self.pairs), lambda i, m: sp.diff(tau[i], *(j.qd[k] for k in self.pairs[m])))
         if name == "gravity":
-            rest = {x: 0 for x in j.qd + j.qdd}
-            return sp.Matrix([t.xreplace(rest) for t in tau])
+            return sp.Matrix([t.xreplace({x: 0 for x in j.qd + j.qdd}) for t in tau])
+        if name == "M":     # tau is linear in qdd: differentiate the smaller tau at qd = 0
+            at_rest = [t.xreplace({x: 0 for x in j.qd}) for t in tau]
+            return sp.Matrix(n, n, lambda i, k: sp.diff(at_rest[i], j.qdd[k]))
+        if name in ("centripetal", "coriolis"):     # quadratic in qd: from tau at qdd = 0, first derivatives once
+            rates = self._exact["_rates"]
+            if name == "centripetal":
+                return sp.Matrix(n, n, lambda i, k: sp.diff(rates[i][k], j.qd[k]) / 2)
+            return sp.Matrix(n, len(self.pairs), lambda i, m: sp.diff(rates[i][self.pairs[m][0]],
+                                                                      j.qd[self.pairs[m][1]]))
+        if name == "_rates":
+            still = [t.xreplace({x: 0 for x in j.qdd}) for t in tau]
+            return [[sp.diff(t, qd) for qd in j.qd] for t in still]
         M = self._exact["M"]        # C: Christoffel symbols of the first kind of M
         christoffel = [[[(sp.diff(M[a, b], j.q[c]) + sp.diff(M[a, c], j.q[b]) - sp.diff(M[b, c], j.q[a])) / 2
                          for c in range(n)] for b in range(n)] for a in range(n)]
