@@ -53,7 +53,19 @@ def numeric(builder, values):
     return Robot(tuple(bodies), gravity=num(robot.gravity))
 
 
-BUILDERS = {"planar_3r": planar_3r, "rp": rp_arm, "spatial_3dof": spatial_3dof}
+def small_tree():
+    """A trunk carrying two branches (a kinematic tree): one turning about y, one sliding along z."""
+    m1, m2, m3, b = sp.symbols("m1 m2 m3 b", positive=True)
+    bodies = (Body("trunk", "j1", -1, mass=m1, com=(0.1, 0, 0.2), inertia=np.diag([0.02, 0.03, 0.01])),
+              Body("left", "j2", 0, axis=(0, 1, 0), translation=(b, 0.1, 0.3), mass=m2, com=(0.2, 0, 0),
+                   inertia=np.diag([0.01, 0.02, 0.02])),
+              Body("right", "j3", 0, joint_type="prismatic", axis=(0, 0, 1), translation=(-b, 0, 0.3), mass=m3,
+                   com=(0, 0.05, 0), inertia=np.diag([0.01, 0.01, 0.005])))
+    values = dict(m1=2.0, m2=1.0, m3=0.5, b=0.15)
+    return Robot(bodies, gravity=(0, 0, -9.81), name="tree"), values
+
+
+BUILDERS = {"planar_3r": planar_3r, "rp": rp_arm, "spatial_3dof": spatial_3dof, "tree": small_tree}
 
 
 @pytest.fixture(scope="module", params=sorted(BUILDERS))
@@ -95,6 +107,16 @@ def test_christoffel_matrix_is_skew_compatible(case):
     Mdot = sum((ne.M.diff(ne.q[k]) * ne.qd[k] for k in range(n)), sp.zeros(n, n))
     N = Mdot - 2 * ne.C
     assert all(sp.expand(sp.expand_trig(x)) == 0 for x in N + N.T)
+
+
+def test_tree_balances_name_both_children():
+    robot, _ = small_tree()
+    steps = derive(robot).link_equations
+    assert steps[0].force_text == "f_{0,1} - f_{1,2} - f_{1,3} + m1 g - m1 v̇_c1 = 0"
+    # each branch's inertial force acts through its own joint: joint 2 at O_1, joint 3 at O_2
+    last = steps.eliminations[-1].text
+    assert last.startswith("n_{0,1} - n_{1,2} - n_{1,3} - r_{0,c1} × m1 v̇_c1")
+    assert "- r_{0,1} × m2 v̇_c2" in last and "- r_{0,2} × m3 v̇_c3" in last
 
 
 def test_rp_arm_textbook_terms():
@@ -158,3 +180,23 @@ def test_unsimplified_decomposition_matches_numeric_terms(rng):
         q, qd = rng.normal(size=(2, 4))
         np.testing.assert_allclose(M(q, qd), nedyn.mass_matrix(robot, q), rtol=1e-9, atol=1e-9)
         np.testing.assert_allclose(G(q, qd), nedyn.gravity_torques(robot, q), rtol=1e-9, atol=1e-9)
+
+
+def test_tree_balances_hold_with_the_numeric_reaction_forces(rng):
+    robot, values = small_tree()
+    num_robot = numeric(small_tree, values)
+    eom = derive(robot)
+    symbols = {s.name: s for s in eom.parameters}
+    reactions, residuals = [], []
+    for balance in eom.link_equations:
+        for name, vec in balance.reactions.items():
+            reactions.append((name[0], int(name[3:-1].split(",")[1]) - 1, list(vec)))
+        residuals += list(balance.force) + list(balance.moment)
+    args = [symbols[k] for k in values] + list(eom.q) + list(eom.qd) + list(eom.qdd)
+    args += [x for _, _, vec in reactions for x in vec]
+    residual = sp.lambdify(args, residuals, "math")
+    for _ in range(5):
+        q, qd, qdd = rng.normal(size=(3, 3))
+        loads = nedyn.joint_loads(num_robot, q, qd, qdd, frame="world")
+        known = [v for kind, body, _ in reactions for v in (loads.force if kind == "f" else loads.moment)[body]]
+        assert np.max(np.abs(residual(*values.values(), *q, *qd, *qdd, *known))) < 1e-9
