@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .inputs import as_joint_array, broadcast_batch, raise_nonfinite
+from .inputs import as_joint_array, broadcast_batch, raise_nonfinite, states_and_wrenches
 from .kernels import rne as _k
 from .kernels import rne_lanes as _lanes
 
@@ -32,17 +32,8 @@ def _run_rne(robot, q, qd, qdd, f_ext, f_ext_frame, loads_frame):
     n = model.n
     _check_frame(f_ext_frame, "f_ext_frame")
     opts = (1 if f_ext_frame == "world" else 0) | (2 if loads_frame == "world" else 0)
-    arrays = [as_joint_array(x, nm, n) for x, nm in ((q, "q"), (qd, "qd"), (qdd, "qdd"))]
-    trailing = [(n,)] * 3
-    if f_ext is not None:
-        fe = np.asarray(f_ext, dtype=float)
-        if fe.ndim < 2 or fe.shape[-2:] != (n, 6):
-            raise ValueError(f"f_ext: expected shape (..., {n}, 6) (one wrench [force, moment] per body), got {fe.shape}")
-        arrays.append(fe)
-        trailing.append((n, 6))
-    batch, flat = broadcast_batch(arrays, _STATE_NAMES, trailing)
+    batch, flat, fext = states_and_wrenches((q, qd, qdd), _STATE_NAMES, n, f_ext)
     count = flat[0].shape[0]
-    fext = flat[3] if f_ext is not None else np.zeros((0, n, 6))
     tau = np.empty((count, n))
     loads = np.empty((count, n, 6)) if loads_frame else np.zeros((0, n, 6))
     if not batch:

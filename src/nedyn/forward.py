@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from .dynamics import _check_frame
-from .inputs import as_joint_array, broadcast_batch
+from .inputs import states_and_wrenches
 from .kernels import crba as _kb
 from .terms import raise_state_error
 
@@ -59,17 +59,8 @@ def forward_dynamics(robot, q, qd, tau, f_ext=None, f_ext_frame="local"):
             raise_state_error(status, _NAMES)
     n = model.n
     _check_frame(f_ext_frame, "f_ext_frame")
-    arrays = [as_joint_array(x, nm, n) for x, nm in ((q, "q"), (qd, "qd"), (tau, "tau"))]
-    trailing = [(n,)] * 3
-    if f_ext is not None:
-        fe = np.asarray(f_ext, dtype=float)
-        if fe.ndim < 2 or fe.shape[-2:] != (n, 6):
-            raise ValueError(f"f_ext: expected shape (..., {n}, 6) (one wrench [force, moment] per body), got {fe.shape}")
-        arrays.append(fe)
-        trailing.append((n, 6))
-    batch, flat = broadcast_batch(arrays, _NAMES, trailing)
+    batch, flat, fext = states_and_wrenches((q, qd, tau), _NAMES, n, f_ext)
     count = flat[0].shape[0]
-    fext = flat[3] if f_ext is not None else np.zeros((0, n, 6))
     opts = 1 if f_ext_frame == "world" else 0
     qdd = np.empty((count, n))
     if not batch:

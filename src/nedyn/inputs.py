@@ -57,3 +57,23 @@ def raise_nonfinite(status, names, sample=None, batch=None):
     if batch:
         where = f" (first at batch index {tuple(int(i) for i in np.unravel_index(sample, batch))})"
     raise ValueError(f"{name} contains NaN or infinite values{where}")
+
+
+def states_and_wrenches(states, names, n, f_ext):
+    """Check per-joint ``states`` (each ``(..., n)``) and an optional ``f_ext`` ``(..., n, 6)``; broadcast them.
+
+    ``names`` names the states then ``f_ext``.  Returns ``(batch, flat, fext)``: the batch
+    shape, the states as C-contiguous ``(count, n)`` arrays, and ``fext`` as ``(count, n, 6)``
+    (``(0, n, 6)`` without wrenches).
+    """
+    arrays = [as_joint_array(x, nm, n) for x, nm in zip(states, names)]
+    trailing = [(n,)] * len(arrays)
+    if f_ext is not None:
+        fe = np.asarray(f_ext, dtype=float)
+        if fe.ndim < 2 or fe.shape[-2:] != (n, 6):
+            raise ValueError(f"f_ext: expected shape (..., {n}, 6) (one wrench [force, moment] per body), got {fe.shape}")
+        arrays.append(fe)
+        trailing.append((n, 6))
+    batch, flat = broadcast_batch(arrays, names, trailing)
+    fext = flat.pop() if f_ext is not None else np.zeros((0, n, 6))
+    return batch, flat, fext

@@ -26,7 +26,7 @@ import numpy as np
 from numba import njit, prange
 
 from ..model import ARMATURE
-from .crba import load_inertia
+from .crba import first_failure, load_inertia
 from .rne import OK, BAD_Q, BAD_QD, BAD_SHAPE, _U, _M, _C, _jit, _inl, _nonfinite, chunks, forward_pass, \
     inertia_of, workspace
 from .vec3 import load, load_mat, mm, mt, mtv, mv, vadd, vcross, vdot, vscale, vsub
@@ -187,10 +187,7 @@ def coriolis_batch(ints, floats, q, qd, cor):
     where = np.zeros(bounds.shape[0] - 1, dtype=np.int64)
     for c in prange(bounds.shape[0] - 1):
         status[c], where[c] = coriolis_range(ints, floats, q, qd, cor, bounds[c], bounds[c + 1])
-    for c in range(status.shape[0]):
-        if status[c] != OK:
-            return status[c], where[c]
-    return OK, 0
+    return first_failure(status, where)
 
 
 @njit(**_inl)
@@ -245,7 +242,4 @@ def energy_batch(ints, floats, gravity, q, qd, out):
     where = np.zeros(bounds.shape[0] - 1, dtype=np.int64)
     for c in prange(bounds.shape[0] - 1):
         status[c], where[c] = energy_range(ints, floats, gravity, q, qd, out, bounds[c], bounds[c + 1])
-    for c in range(status.shape[0]):
-        if status[c] != OK:
-            return status[c], where[c]
-    return OK, 0
+    return first_failure(status, where)

@@ -41,6 +41,15 @@ PIVOT_RTOL = 1e-12
 
 
 @njit(**_jit)
+def first_failure(status, where):
+    """(status, sample) of the first chunk of a batch that failed, or (OK, 0)."""
+    for c in range(status.shape[0]):
+        if status[c] != OK:
+            return status[c], where[c]
+    return OK, 0
+
+
+@njit(**_jit)
 def composite_workspace(n):
     """Scratch for one sample, one allocation: composite inertias (n+1, 13) = (m, h, I_O), zeros (n,), M (n, n)."""
     buf = np.zeros(13 * (n + 1) + n + n * n)
@@ -210,10 +219,7 @@ def crba_batch(ints, floats, q, mass):
     where = np.zeros(bounds.shape[0] - 1, dtype=np.int64)
     for c in prange(bounds.shape[0] - 1):
         status[c], where[c] = crba_range(ints, floats, q, mass, bounds[c], bounds[c + 1])
-    for c in range(status.shape[0]):
-        if status[c] != OK:
-            return status[c], where[c]
-    return OK, 0
+    return first_failure(status, where)
 
 
 @njit(**_inl)
@@ -283,7 +289,4 @@ def forward_batch(ints, floats, gravity, q, qd, tau, fext, opts, qdd):
     for c in prange(bounds.shape[0] - 1):
         status[c], where[c] = forward_range(ints, floats, gravity, q, qd, tau, fext, opts, qdd, bounds[c],
                                             bounds[c + 1])
-    for c in range(status.shape[0]):
-        if status[c] != OK:
-            return status[c], where[c]
-    return OK, 0
+    return first_failure(status, where)

@@ -217,6 +217,19 @@ class _Runner:
                         return False
         return True
 
+    def _step(self, solver):
+        """One solver step; returns the state before it, or None (failure recorded) when the run must end."""
+        t_old, y_old = solver.t, solver.y.copy()
+        try:
+            message = solver.step()
+        except _Stop as stop:
+            self.failure = (stop.t, stop.reason)
+            return None
+        if solver.status == "failed":
+            self.failure = (solver.t, f"the solver failed: {message}")
+            return None
+        return t_old, y_old
+
     def _initial_limits(self, q0):
         for j, name in enumerate(self.robot.joint_names):
             for side, bad in (("lower", q0[j] < self.lower[j]), ("upper", q0[j] > self.upper[j])):
@@ -234,17 +247,11 @@ class _Runner:
         solver = self.solver(self._rhs(applied), 0.0, y, duration, rtol=self.rtol, atol=self.atol)
         gi = 1
         while solver.status == "running":
-            t_old, y_old = solver.t, solver.y.copy()
-            try:
-                message = solver.step()
-            except _Stop as stop:
-                self.failure = (stop.t, stop.reason)
-                return
-            if solver.status == "failed":
-                self.failure = (solver.t, f"the solver failed: {message}")
+            stepped = self._step(solver)
+            if stepped is None:
                 return
             dense = solver.dense_output()
-            ok = self._check(t_old, y_old, solver.t, solver.y, dense)
+            ok = self._check(*stepped, solver.t, solver.y, dense)
             end = solver.t if ok else self.failure[0]
             while gi < grid.shape[0] and grid[gi] <= end:
                 sample = dense(grid[gi])
@@ -274,16 +281,8 @@ class _Runner:
             solver = self.solver(self._rhs(lambda t, q, qd: tau), t0, y, t1, rtol=self.rtol, atol=self.atol,
                                  first_step=first_step)
             while solver.status == "running":
-                t_old, y_old = solver.t, solver.y.copy()
-                try:
-                    message = solver.step()
-                except _Stop as stop:
-                    self.failure = (stop.t, stop.reason)
-                    return
-                if solver.status == "failed":
-                    self.failure = (solver.t, f"the solver failed: {message}")
-                    return
-                if not self._check(t_old, y_old, solver.t, solver.y, solver.dense_output()):
+                stepped = self._step(solver)
+                if stepped is None or not self._check(*stepped, solver.t, solver.y, solver.dense_output()):
                     return
             first_step = min(solver.step_size, t1 - t0) if solver.step_size else None
             y = solver.y.copy()
