@@ -93,12 +93,13 @@ def test_dh_dynamics_match_pinocchio(convention, kinds, rng):
         expected = pin.rnea(model, data, q[k], qd[k], qdd[k])
         np.testing.assert_allclose(loads.tau[k], expected, rtol=1e-9, atol=1e-9)
         pin.forwardKinematics(model, data, q[k])
+        origins = nedyn.body_poses(robot, q[k])[:, :3, 3]
         for j in range(len(links)):
             rot = data.oMi[j + 1].rotation
             np.testing.assert_allclose(loads.force[k, j], rot @ data.f[j + 1].linear, rtol=1e-9, atol=1e-9)
             # both frames sit on joint j's axis but may differ in origin along it for modified DH prismatic;
             # compare the moment about the same world point (the Pinocchio joint origin)
-            shift = data.oMi[j + 1].translation - nedyn.body_poses(robot, q[k])[j, :3, 3]
+            shift = data.oMi[j + 1].translation - origins[j]
             moment_there = loads.moment[k, j] - np.cross(shift, loads.force[k, j])
             np.testing.assert_allclose(moment_there, rot @ data.f[j + 1].angular, rtol=1e-9, atol=1e-9)
 
