@@ -3,6 +3,8 @@
 UR5 from example-robot-data, a 3 kg payload on the last body, 10 s of excitation at 500 Hz.
 """
 
+import functools
+
 import numpy as np
 from scipy.spatial.transform import Rotation
 
@@ -25,10 +27,16 @@ def errors(est):
             float(np.abs(est.inertia - INERTIA).max() / PRINCIPAL.max()))
 
 
+@functools.lru_cache(maxsize=8)
+def excitation(robot, seed):
+    """The excitation of a seed (optimised once per robot and seed, then reused)."""
+    return nedyn.excitation_trajectory(robot, DURATION, seed=seed)
+
+
 def clean(robot, seed=0):
     """Model exact, qd and qdd given, torque noise 1 % of each joint's rms torque."""
     rng = np.random.default_rng(seed)
-    traj = nedyn.excitation_trajectory(robot, DURATION, seed=seed)
+    traj = excitation(robot, seed)
     t, q, qd, qdd, tau = experiment.measure(robot.with_payload(MASS, COM, INERTIA), traj, RATE, 0.01, 0.0, rng)
     return dict(robot=robot, t=t, q=q, tau=tau, qd=qd, qdd=qdd)
 
@@ -37,7 +45,7 @@ def realistic(robot, seed=0):
     """Links' masses and centres of mass 5 % off the model, friction the model lacks, positions only
     with 1e-4 rad noise, torque noise 2 % of rms, and an unloaded run of the same motion."""
     rng = np.random.default_rng(seed)
-    traj = nedyn.excitation_trajectory(robot, DURATION, seed=seed)
+    traj = excitation(robot, seed)
     plant = robot.with_joint_params(viscous=VISCOUS, coulomb=COULOMB)
     t, q, _, _, tau = experiment.measure(plant.with_payload(MASS, COM, INERTIA), traj, RATE, 0.02, 1e-4, rng)
     _, _, _, _, tau_u = experiment.measure(plant, traj, RATE, 0.02, 1e-4, rng)

@@ -11,11 +11,13 @@ from __future__ import annotations
 import numpy as np
 
 from ..dynamics import _STATE_NAMES
-from ..inputs import as_joint_array, broadcast_batch, raise_nonfinite
+from ..inputs import as_joint_array, broadcast_batch, fast_vector, raise_nonfinite
 from ..kernels import regressor as _k
 from ..spatial import parallel_axis
 
 PARAMETERS = ("m", "mx", "my", "mz", "ixx", "ixy", "iyy", "ixz", "iyz", "izz")
+# Fewer samples than this run on one thread (thread start-up outweighs the work).
+SERIAL_BELOW = 64
 # (row, col) of the inertia entries 4..9 in the 3x3 matrix
 INERTIA_INDEX = ((0, 0), (0, 1), (1, 1), (0, 2), (1, 2), (2, 2))
 
@@ -40,12 +42,23 @@ def regressor(robot, q, qd, qdd, friction=False):
     """
     model = robot.compiled
     n = model.n
+    cols = 10 * n + (2 * n if friction else 0)
+    a, b, c = fast_vector(q, n), fast_vector(qd, n), fast_vector(qdd, n)
+    if a is not None and b is not None and c is not None:     # the common single call, kept lean
+        Y = np.empty((1, n, cols))
+        status, _ = _k.regressor_range(model.ints, model.floats, model.gravity, a[None], b[None], c[None],
+                                       bool(friction), Y, 0, 1)
+        if status:
+            raise_nonfinite(status, _STATE_NAMES)
+        return Y[0]
     arrays = [as_joint_array(x, nm, n) for x, nm in ((q, "q"), (qd, "qd"), (qdd, "qdd"))]
     batch, flat = broadcast_batch(arrays, _STATE_NAMES[:3], [(n,)] * 3)
-    cols = 10 * n + (2 * n if friction else 0)
     Y = np.empty((flat[0].shape[0], n, cols))
-    status, sample = _k.regressor_batch(model.ints, model.floats, model.gravity, flat[0], flat[1], flat[2],
-                                        bool(friction), Y)
+    args = (model.ints, model.floats, model.gravity, flat[0], flat[1], flat[2], bool(friction), Y)
+    if Y.shape[0] >= SERIAL_BELOW:
+        status, sample = _k.regressor_batch(*args)
+    else:
+        status, sample = _k.regressor_range(*args, 0, Y.shape[0])
     if status:
         raise_nonfinite(status, _STATE_NAMES, sample, batch if batch else None)
     return Y.reshape(batch + (n, cols))

@@ -19,12 +19,11 @@ axis, exactly as the RNE backward pass does for the summed wrenches.
 import numpy as np
 from numba import njit, prange
 
-from ..model import AXIS
-from .rne import OK, check_inputs, chunks, forward_pass, workspace
-from .vec3 import add_cross, add_matvec, cross, dot, matvec, scaled
+from .rne import FASTMATH, OK, axis_of, check_inputs, chunks, forward_pass, parent_share, workspace
+from .vec3 import load, load_mat, vadd, vcross, vdot
 
-_jit = dict(cache=True, nogil=True)
-_U = AXIS.start
+_jit = dict(cache=True, nogil=True, fastmath=FASTMATH)
+_inl = dict(_jit, inline="always")
 
 # (row, col) of the symmetric unit inertia of parameters 4..9: Ixx, Ixy, Iyy, Ixz, Iyz, Izz
 _IDX = np.array([[0, 0], [0, 1], [1, 1], [0, 2], [1, 2], [2, 2]])
@@ -32,80 +31,80 @@ _IDX = np.array([[0, 0], [0, 1], [1, 1], [0, 2], [1, 2], [2, 2]])
 
 @njit(**_jit)
 def regressor_workspace(n):
-    """Scratch of one sample: the RNE workspace and the 10 unit wrenches being carried."""
-    return workspace(n), np.zeros((10, 2, 3)), np.zeros((4, 3))
+    """Scratch of one sample: the RNE workspace (the forward pass fills it)."""
+    return workspace(n)
 
 
-@njit(**_jit)
-def _unit_wrenches(w, wd, a, out, tmp):
-    """out[k] = (f, n) of body-frame unit parameter k, about the frame's origin."""
-    for k in range(10):
-        for r in range(3):
-            out[k, 0, r] = 0.0
-            out[k, 1, r] = 0.0
-    scaled(1.0, a, out[0, 0])                       # mass: f = a
-    for c in range(3):                              # first moments h = e_c
-        e = tmp[0]
-        scaled(0.0, e, e)
-        e[c] = 1.0
-        cross(w, e, tmp[1])
-        cross(wd, e, out[1 + c, 0])
-        add_cross(w, tmp[1], out[1 + c, 0])
-        cross(e, a, out[1 + c, 1])
-    for k in range(6):                              # inertia entries: n = E wd + w x (E w)
-        r, c = _IDX[k, 0], _IDX[k, 1]
-        e, ew = tmp[2], tmp[3]
-        scaled(0.0, e, e)
-        scaled(0.0, ew, ew)
-        e[r] += wd[c]
-        ew[r] += w[c]
-        if r != c:
-            e[c] += wd[r]
-            ew[c] += w[r]
-        scaled(1.0, e, out[4 + k, 1])
-        add_cross(w, ew, out[4 + k, 1])
+@njit(**_inl)
+def _unit(c):
+    return (1.0 if c == 0 else 0.0, 1.0 if c == 1 else 0.0, 1.0 if c == 2 else 0.0)
 
 
-@njit(**_jit)
-def regressor_sample(ints, floats, gravity, q, qd, qdd, rws, Y, friction):
+@njit(**_inl)
+def _sym_unit_times(r, c, v):
+    """E v for the symmetric unit matrix E with ones at (r, c) and (c, r)."""
+    out0 = (v[c] if r == 0 else 0.0) + (v[r] if c == 0 and r != c else 0.0)
+    out1 = (v[c] if r == 1 else 0.0) + (v[r] if c == 1 and r != c else 0.0)
+    out2 = (v[c] if r == 2 else 0.0) + (v[r] if c == 2 and r != c else 0.0)
+    return (out0, out1, out2)
+
+
+@njit(**_inl)
+def unit_wrench(k, w, wd, a):
+    """(f, n) of body-frame unit parameter k (Pinocchio's order), about the frame's origin.
+
+    k = 0, mass: f = a.  k = 1..3, first moment h = e: f = wd x e + w x (w x e), n = e x a.
+    k = 4..9, inertia entry E: n = E wd + w x (E w)."""
+    zero = (0.0, 0.0, 0.0)
+    if k == 0:
+        return a, zero
+    if k < 4:
+        e = _unit(k - 1)
+        return vadd(vcross(wd, e), vcross(w, vcross(w, e))), vcross(e, a)
+    r, c = _IDX[k - 4, 0], _IDX[k - 4, 1]
+    return zero, vadd(_sym_unit_times(r, c, wd), vcross(w, _sym_unit_times(r, c, w)))
+
+
+@njit(**_inl)
+def regressor_sample(ints, floats, gravity, q, qd, qdd, ws, Y, friction):
     """Fill Y (n, 10 n [+ 2 n]) for one state; returns a status code as :func:`rne_sample`."""
     status = check_inputs(q, qd, qdd, q[:0])
     if status != OK:
         return status
-    ws, units, tmp = rws
-    forward_pass(ints, floats, -gravity, q, qd, qdd, ws)
+    forward_pass(ints, floats, -gravity, q, qd, qdd, ws, False)
     rot, vecs = ws[0], ws[2]
     p, w, wd, a = vecs[0], vecs[2], vecs[3], vecs[5]
-    fr, nr = vecs[6], vecs[7]       # rows reused as the carried wrench (f, n) and R f
     n = ints.shape[0]
-    for r in range(Y.shape[0]):
-        for c in range(Y.shape[1]):
-            Y[r, c] = 0.0
+    Y[:, :] = 0.0
     for j in range(n):
-        _unit_wrenches(w[j + 1], wd[j + 1], a[j + 1], units, tmp)
+        wj, wdj, aj = load(w, j + 1), load(wd, j + 1), load(a, j + 1)
         for k in range(10):
-            col = 10 * j + k
-            f, m = fr[0], nr[0]
-            scaled(1.0, units[k, 0], f)
-            scaled(1.0, units[k, 1], m)
+            f, m = unit_wrench(k, wj, wdj, aj)
             i = j
-            while i >= 0:
-                u = floats[i, _U:_U + 3]
-                Y[i, col] = dot(u, m) if ints[i, 1] == 0 else dot(u, f)
-                # carry to the parent: f_p = R f ; n_p = R n + p x (R f)
-                kk = i + 1
-                matvec(rot[kk], f, fr[1])
-                scaled(0.0, nr[1], nr[1])
-                add_matvec(rot[kk], m, nr[1])
-                add_cross(p[kk], fr[1], nr[1])
-                scaled(1.0, fr[1], f)
-                scaled(1.0, nr[1], m)
-                i = ints[i, 0]
+            while True:     # through joint j and every joint that carries body j
+                u = axis_of(floats, i)
+                Y[i, 10 * j + k] = vdot(u, m) if ints[i, 1] == 0 else vdot(u, f)
+                parent = ints[i, 0]
+                if parent < 0:
+                    break
+                f, m = parent_share(load_mat(rot, i + 1), load(p, i + 1), f, m)
+                i = parent
     if friction:
         for i in range(n):
             Y[i, 10 * n + i] = qd[i]
             Y[i, 11 * n + i] = np.sign(qd[i])
     return OK
+
+
+@njit(**_jit)
+def regressor_range(ints, floats, gravity, q, qd, qdd, friction, Y, start, stop):
+    """Samples start..stop-1 in one thread with one workspace; returns (status, first bad sample)."""
+    ws = regressor_workspace(ints.shape[0])
+    for s in range(start, stop):
+        status = regressor_sample(ints, floats, gravity, q[s], qd[s], qdd[s], ws, Y[s], friction)
+        if status != OK:
+            return status, s
+    return OK, 0
 
 
 @njit(parallel=True, **_jit)
@@ -115,12 +114,7 @@ def regressor_batch(ints, floats, gravity, q, qd, qdd, friction, Y):
     status = np.zeros(bounds.shape[0] - 1, dtype=np.int64)
     where = np.zeros(bounds.shape[0] - 1, dtype=np.int64)
     for c in prange(bounds.shape[0] - 1):
-        rws = regressor_workspace(ints.shape[0])
-        for s in range(bounds[c], bounds[c + 1]):
-            st = regressor_sample(ints, floats, gravity, q[s], qd[s], qdd[s], rws, Y[s], friction)
-            if st != OK:
-                status[c], where[c] = st, s
-                break
+        status[c], where[c] = regressor_range(ints, floats, gravity, q, qd, qdd, friction, Y, bounds[c], bounds[c + 1])
     for c in range(status.shape[0]):
         if status[c] != OK:
             return status[c], where[c]
@@ -132,11 +126,11 @@ def payload_gram(ints, floats, gravity, q, qd, qdd, link, G):
     """G = sum over samples of Y_l^T Y_l, Y_l the 10 columns of body ``link`` (serial: many small calls
     from an optimiser, where starting threads would cost more than the work).  Returns a status."""
     n = ints.shape[0]
-    rws = regressor_workspace(n)
+    ws = regressor_workspace(n)
     Y = np.empty((n, 10 * n))
     G[:, :] = 0.0
     for s in range(q.shape[0]):
-        st = regressor_sample(ints, floats, gravity, q[s], qd[s], qdd[s], rws, Y, False)
+        st = regressor_sample(ints, floats, gravity, q[s], qd[s], qdd[s], ws, Y, False)
         if st != OK:
             return st
         for a in range(10):
