@@ -177,11 +177,19 @@ def ltl_solve(ints, factor, x):
         x[i] /= factor[i, i]
 
 
+@njit(**_jit)
+def crba_workspace(n):
+    """Scratch of the mass matrix alone, one allocation: rotations (n+1, 3, 3), origins (n+1, 3), composites (n+1, 13)."""
+    buf = np.zeros(25 * (n + 1))
+    return buf[:9 * (n + 1)].reshape((n + 1, 3, 3)), buf[9 * (n + 1):12 * (n + 1)].reshape((n + 1, 3)), \
+        buf[12 * (n + 1):].reshape((n + 1, 13))
+
+
 @njit(**_inl)
-def mass_matrix_sample(ints, floats, q, ws, comp, mass):
+def mass_matrix_sample(ints, floats, q, cws, mass):
     if _nonfinite(q):
         return BAD_Q
-    rot, p = ws[0], ws[2][0]
+    rot, p, comp = cws
     for i in range(ints.shape[0]):
         r, pk = joint_motion(floats, ints[i, 1], i, q[i])
         for a in range(3):
@@ -198,14 +206,14 @@ def crba(ints, floats, q, mass):
     n = ints.shape[0]
     if q.shape[0] != n or mass.shape[0] != n or mass.shape[1] != n:
         return BAD_SHAPE
-    return mass_matrix_sample(ints, floats, q, workspace(n), composite_workspace(n)[0], mass)
+    return mass_matrix_sample(ints, floats, q, crba_workspace(n), mass)
 
 
 @njit(**_jit)
 def crba_range(ints, floats, q, mass, start, stop):
-    ws, (comp, _, _) = workspace(ints.shape[0]), composite_workspace(ints.shape[0])
+    cws = crba_workspace(ints.shape[0])
     for s in range(start, stop):
-        status = mass_matrix_sample(ints, floats, q[s], ws, comp, mass[s])
+        status = mass_matrix_sample(ints, floats, q[s], cws, mass[s])
         if status != OK:
             return status, s
     return OK, 0
