@@ -38,7 +38,7 @@ def test_realistic_case(ur5):
     assert "tau_unloaded" in est.notes[1] and "Savitzky-Golay" in est.notes[0]
 
 
-def test_realistic_without_unloaded_run_is_worse_but_friction_helps(ur5):
+def test_realistic_without_unloaded_run_keeps_the_model_error(ur5):
     """Without the unloaded run the 5 % model error lands in the payload; identifying friction jointly cannot fix that."""
     data = cases.realistic(ur5, seed=0)
     data.pop("tau_unloaded")

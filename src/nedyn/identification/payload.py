@@ -203,7 +203,8 @@ def identify_payload(robot, t, q, tau, qd=None, qdd=None, tau_unloaded=None, lin
     robot : nedyn.Robot
         The robot without the payload (its kinematics must be right; with ``tau_unloaded``
         its inertial and friction parameters need not be).
-    t : (N,) time stamps (s), increasing (evenly spaced when qd/qdd are estimated)
+    t : (N,) time stamps (s), increasing; evenly spaced when qd/qdd are estimated (uneven stamps
+        are then an error: resample the log), any spacing when qd and qdd are given
     q : (N, n) joint positions (rad, m) measured with the payload
     tau : (N, n) joint torques (N m, N) measured with the payload
     qd, qdd : (N, n), optional
@@ -242,7 +243,8 @@ def identify_payload(robot, t, q, tau, qd=None, qdd=None, tau_unloaded=None, lin
     N, k, p = Y.shape
     notes = ["qd, qdd " + ("given" if rates_given else
                            f"estimated from q by a Savitzky-Golay filter (degree 4, {smoothing} s window)"),
-             "load torque = tau - tau_unloaded" if tau_unloaded is not None else
+             "load torque = tau - tau_unloaded" + (" (friction cancels; friction=True not needed)" if friction else "")
+             if tau_unloaded is not None else
              "load torque = tau - inverse_dynamics(model)" + (" with friction corrections" if use_friction else "")]
 
     # Which directions do the data see?  (columns scaled, relative tolerance DATA_TOL)
