@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import sys
 import warnings
 
 import numpy as np
@@ -118,7 +119,7 @@ def _identify(identify_payload, robot, t, q, tau, qd, qdd, tau_u, link, args):
         est = identify_payload(robot, t, q, tau, qd=qd, qdd=qdd, tau_unloaded=tau_u, link=link,
                                friction=args.friction, smoothing=args.smoothing)
     for w in caught:
-        print(f"nedyn: warning: {w.message}")
+        print(f"nedyn: warning: {w.message}", file=sys.stderr)
     return est
 
 
