@@ -72,6 +72,7 @@ def test_planar_two_link_reports_exactly_four_identifiable():
     assert abs(est.mass - mass) < 1e-6
     np.testing.assert_allclose(est.com[:2], com[:2], atol=1e-6)
     assert abs(est.inertia[2, 2] - inertia[2, 2]) < 1e-6
+    assert not est.constrained      # least squares kept in the seen directions, completed consistently
     assert np.isnan(est.com[2]) and np.isnan(est.inertia[0, 0]) and not np.isnan(est.mass_std)
     assert "not identifiable" in est.report()
     # the completed model is consistent and reproduces the torques

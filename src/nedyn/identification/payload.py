@@ -66,7 +66,7 @@ class PayloadEstimate:
     t : (N,) ; measured, predicted, residual : (N, n)
         The load's torques (measured difference), the model's prediction and their difference.
     friction : (2 n,) or None  viscous and Coulomb corrections identified jointly
-    constrained : bool  True when the constraint changed the least-squares answer
+    constrained : bool  True when the constraint changed the least-squares answer in directions the data see
     notes : tuple of str  what was estimated and how (derivatives, reference, warnings)
     validation : dict or None  set by :meth:`validate`
     """
@@ -261,7 +261,7 @@ def identify_payload(robot, t, q, tau, qd=None, qdd=None, tau_unloaded=None, lin
     for _ in range(2):
         Ww = (Y * weights[None, :, None]).reshape(N * k, p)
         bw = (b * weights[None, :]).reshape(N * k)
-        theta, _, _, sv = np.linalg.lstsq(Ww, bw, rcond=DATA_TOL)
+        theta = np.linalg.lstsq(Ww, bw, rcond=DATA_TOL)[0]
         res = b - Y @ theta
         sigma = np.sqrt(np.sum(res ** 2, axis=0) / max(N - p / k, 1))
         weights = 1.0 / np.maximum(sigma, 1e-12 * max(sigma.max(), 1e-300))
@@ -292,9 +292,10 @@ def identify_payload(robot, t, q, tau, qd=None, qdd=None, tau_unloaded=None, lin
         if not full and p == 10:
             # keep least squares exactly in the seen directions when the constrained completion of the
             # unseen ones makes that a possible body (boundary bodies, such as a point mass, included)
-            seen_part = pi + (theta[:10] - pi) - null10 @ (null10.T @ (theta[:10] - pi))
+            # (least squares, with its unseen components replaced by the constrained solve's)
+            seen_part = theta[:10] - null10 @ (null10.T @ (theta[:10] - pi))
             if cs.is_consistent(seen_part, rtol=1e-9, strict=False):
-                pi = seen_part
+                pi, constrained = seen_part, False
         if p > 10:
             nuisance = _refit_nuisance(Ww, bw, pi)
         if full:
