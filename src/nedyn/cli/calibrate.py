@@ -163,7 +163,9 @@ def _run_simulated(args, robot, link):
     other = excitation_trajectory(robot, min(args.duration, 5.0), seed=args.seed + 1, link=link, iterations=5)
     vt, ((vq, vtau), (_, vtau_u)) = measure(other)
     est = est.validate(robot, vt, vq, vtau, tau_unloaded=vtau_u)
-    true_vals = dict(zip(("mass", "com_x", "com_y", "com_z"), [mass, *com]))
+    iv = np.asarray(inertia, dtype=float)
+    true_vals = dict(zip(("mass", "com_x", "com_y", "com_z", "ixx", "ixy", "iyy", "ixz", "iyz", "izz"),
+                         [mass, *com, iv[0, 0], iv[0, 1], iv[1, 1], iv[0, 2], iv[1, 2], iv[2, 2]]))
     extra = ["## Simulated experiment", "",
              f"True payload: mass {mass:.6g} kg, com {np.array2string(com, precision=5)} m, "
              f"inertia about the com {np.array2string(inertia.ravel(), precision=5)} kg m^2.",
