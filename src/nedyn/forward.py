@@ -17,7 +17,6 @@ from .terms import raise_state_error
 
 _F64 = np.dtype(np.float64)
 _NAMES = ("q", "qd", "tau", "f_ext")
-_NO_FEXT = np.zeros((0, 6))
 
 
 def forward_dynamics(robot, q, qd, tau, f_ext=None, f_ext_frame="local"):
@@ -63,9 +62,9 @@ def forward_dynamics(robot, q, qd, tau, f_ext=None, f_ext_frame="local"):
     count = flat[0].shape[0]
     opts = 1 if f_ext_frame == "world" else 0
     qdd = np.empty((count, n))
-    if not batch:
-        status, sample = _kb.forward(model.ints, model.floats, model.gravity, flat[0][0], flat[1][0], flat[2][0],
-                                     fext[0] if f_ext is not None else _NO_FEXT, opts, qdd[0]), 0
+    if count == 1:       # one sample (e.g. with f_ext): no thread pool
+        status, sample = _kb.forward_range(model.ints, model.floats, model.gravity, flat[0], flat[1], flat[2],
+                                           fext, opts, qdd, 0, 1)
     elif count:
         status, sample = _kb.forward_batch(model.ints, model.floats, model.gravity, flat[0], flat[1], flat[2],
                                            fext, opts, qdd)

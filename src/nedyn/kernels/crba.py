@@ -257,16 +257,6 @@ def forward_sample(ints, floats, gravity, q, qd, tau, fext, fext_world, ws, cws,
 
 
 @njit(**_jit)
-def forward(ints, floats, gravity, q, qd, tau, fext, opts, qdd):
-    """Single-sample forward dynamics.  ``opts`` bit 0: external wrenches in world axes."""
-    n = ints.shape[0]
-    if q.shape[0] != n or qd.shape[0] != n or tau.shape[0] != n or qdd.shape[0] != n:
-        return BAD_SHAPE
-    return forward_sample(ints, floats, gravity, q, qd, tau, fext, opts & 1, workspace(n), composite_workspace(n),
-                          qdd)
-
-
-@njit(**_jit)
 def forward_lean(ints, floats, gravity, q, qd, tau, qdd):
     """The common single call (no external wrench), with fewer arguments to pass; BAD_SHAPE for wrong lengths."""
     n = ints.shape[0]
@@ -278,6 +268,7 @@ def forward_lean(ints, floats, gravity, q, qd, tau, qdd):
 
 @njit(**_jit)
 def forward_range(ints, floats, gravity, q, qd, tau, fext, opts, qdd, start, stop):
+    """Samples start..stop-1 in one thread (also the single call with f_ext).  ``opts`` bit 0: f_ext in world axes."""
     ws, cws = workspace(ints.shape[0]), composite_workspace(ints.shape[0])
     no_rows = ws[2][0, :0, :]
     for s in range(start, stop):
