@@ -86,6 +86,7 @@ def animate_arm(robot, t, q, path, fps=20, force=False, max_frames=300, title=No
     else:
         fig = plt.figure(figsize=(5, 5))
         ax = fig.add_subplot(projection="3d")
+        stamp = fig.text(0.5, 0.97, "", ha="center", va="top")
         links = [ax.plot([], [], [], "-", color="tab:blue", lw=3)[0] for _ in pairs]
         for setter in (ax.set_xlim, ax.set_ylim, ax.set_zlim):
             setter(-reach, reach)
@@ -97,9 +98,10 @@ def animate_arm(robot, t, q, path, fps=20, force=False, max_frames=300, title=No
             pts = points[k]
             for line, (a, b) in zip(links, pairs):
                 line.set_data_3d([pts[a, 0], pts[b, 0]], [pts[a, 1], pts[b, 1]], [pts[a, 2], pts[b, 2]])
-            ax.set_title(f"{label}  t = {times[k]:.2f} s")
+            stamp.set_text(f"{label}  t = {times[k]:.2f} s")
             return links
-    fig.tight_layout()
+    if plane is not None:
+        fig.tight_layout()
     anim = animation.FuncAnimation(fig, draw, frames=len(times), interval=1000.0 / fps)
     writer = animation.PillowWriter(fps=fps) if ext == ".gif" else animation.FFMpegWriter(fps=fps)
     folder = tempfile.mkdtemp(prefix="nedyn-anim-")
