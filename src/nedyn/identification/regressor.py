@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..dynamics import _STATE_NAMES
-from ..inputs import as_joint_array, broadcast_batch, fast_vector, raise_nonfinite
+from ..inputs import fast_vector, raise_nonfinite, states_and_wrenches
 from ..kernels import regressor as _k
 from ..spatial import parallel_axis
 
@@ -51,8 +51,7 @@ def regressor(robot, q, qd, qdd, friction=False):
         if status:
             raise_nonfinite(status, _STATE_NAMES)
         return Y[0]
-    arrays = [as_joint_array(x, nm, n) for x, nm in ((q, "q"), (qd, "qd"), (qdd, "qdd"))]
-    batch, flat = broadcast_batch(arrays, _STATE_NAMES[:3], [(n,)] * 3)
+    batch, flat, _ = states_and_wrenches((q, qd, qdd), _STATE_NAMES, n, None)
     Y = np.empty((flat[0].shape[0], n, cols))
     args = (model.ints, model.floats, model.gravity, flat[0], flat[1], flat[2], bool(friction), Y)
     if Y.shape[0] >= SERIAL_BELOW:

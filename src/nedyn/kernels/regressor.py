@@ -19,6 +19,7 @@ axis, exactly as the RNE backward pass does for the summed wrenches.
 import numpy as np
 from numba import njit, prange
 
+from .crba import first_failure
 from .rne import FASTMATH, OK, axis_of, check_inputs, chunks, forward_pass, parent_share, workspace
 from .vec3 import load, load_mat, vadd, vcross, vdot
 
@@ -115,10 +116,7 @@ def regressor_batch(ints, floats, gravity, q, qd, qdd, friction, Y):
     where = np.zeros(bounds.shape[0] - 1, dtype=np.int64)
     for c in prange(bounds.shape[0] - 1):
         status[c], where[c] = regressor_range(ints, floats, gravity, q, qd, qdd, friction, Y, bounds[c], bounds[c + 1])
-    for c in range(status.shape[0]):
-        if status[c] != OK:
-            return status[c], where[c]
-    return OK, 0
+    return first_failure(status, where)
 
 
 @njit(**_jit)
