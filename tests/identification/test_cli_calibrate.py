@@ -94,3 +94,20 @@ def test_simulated_experiment(tmp_path, capsys):
     assert result["values"]["mass"] == pytest.approx(0.8, rel=0.02)
     assert main(["calibrate", "2r", "--simulate", "m=0.8,bogus=1", "--out", str(tmp_path / "y")]) == 2
     assert "bogus" in capsys.readouterr().err
+
+
+def test_uneven_stamps_and_mismatched_unloaded_run(logs, tmp_path, capsys):
+    text = (logs / "positions.csv").read_text().splitlines()
+    cells = text[40].split(",")
+    cells[0] = repr(float(cells[0]) + 0.002)
+    uneven = tmp_path / "uneven.csv"
+    uneven.write_text("\n".join(text[:40] + [",".join(cells)] + text[41:]) + "\n")
+    assert main(["calibrate", "2r", "--log", str(uneven), "--out", str(tmp_path / "x")]) == 2
+    assert "uneven time stamps" in capsys.readouterr().err
+    assert main(["calibrate", "2r", "--log", str(logs / "positions.csv"), "--unloaded", str(uneven),
+                 "--out", str(tmp_path / "x")]) == 2
+    assert "time stamps differ" in capsys.readouterr().err
+    assert main(["calibrate", "2r", "--log", str(logs / "loaded.csv"), "--link", "link9",
+                 "--out", str(tmp_path / "x")]) == 2
+    assert "link9" in capsys.readouterr().err
+    assert not (tmp_path / "x").exists()
