@@ -46,7 +46,7 @@ def _run_rne(robot, q, qd, qdd, f_ext, f_ext_frame, loads_frame):
         status, sample = _k.rne_batch(model.ints, model.floats, model.gravity, flat[0], flat[1], flat[2],
                                       fext, opts, tau, loads)
     if status:
-        _raise_bad_result(flat if f_ext is not None else flat[:3], sample, batch)
+        _raise_bad_result(flat + [fext] if f_ext is not None else flat, sample, batch)
     return tau.reshape(batch + (n,)), (loads.reshape(batch + (n, 6)) if loads_frame else None)
 
 
