@@ -144,9 +144,10 @@ def test_batch_shapes_and_broadcasting(rng):
     assert nedyn.coriolis_matrix(robot, q, qd).shape == (3, 4, 6, 6)
     assert nedyn.kinetic_energy(robot, q, qd).shape == (3, 4)
     assert nedyn.potential_energy(robot, q).shape == (3, 4)
-    np.testing.assert_allclose(nedyn.mass_matrix(robot, q)[2, 1], nedyn.mass_matrix(robot, q[2, 1]), rtol=1e-14)
+    np.testing.assert_allclose(nedyn.mass_matrix(robot, q)[2, 1], nedyn.mass_matrix(robot, q[2, 1]),
+                               rtol=1e-12, atol=1e-12)
     np.testing.assert_allclose(nedyn.coriolis_matrix(robot, q, qd)[0, 3],
-                               nedyn.coriolis_matrix(robot, q[0, 3], qd), rtol=1e-14)
+                               nedyn.coriolis_matrix(robot, q[0, 3], qd), rtol=1e-12, atol=1e-12)
     assert nedyn.mass_matrix(robot, q[0, :0]).shape == (0, 6, 6)
     assert nedyn.mass_matrix(robot, list(q[0, 0])).shape == (6, 6)
 

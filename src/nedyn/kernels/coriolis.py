@@ -26,10 +26,10 @@ import numpy as np
 from numba import njit, prange
 
 from ..model import ARMATURE
-from .crba import first_failure, load_inertia
-from .rne import OK, BAD_Q, BAD_QD, BAD_SHAPE, _U, _M, _C, _jit, _inl, _nonfinite, chunks, forward_pass, \
-    inertia_of, workspace
-from .vec3 import load, load_mat, mm, mt, mtv, mv, vadd, vcross, vdot, vscale, vsub
+from .crba import first_failure, inertia_times, load_inertia, world_axis, world_inertia
+from .rne import OK, BAD_Q, BAD_QD, BAD_SHAPE, _M, _C, _jit, _inl, _nonfinite, chunks, forward_pass, inertia_of, \
+    workspace
+from .vec3 import load, load_mat, mm, mtv, mv, vadd, vcross, vdot
 
 
 @njit(**_jit)
@@ -77,12 +77,6 @@ def _load6(arr, k, offset):
 
 
 @njit(**_inl)
-def _inertia_times(m, h, io, xa, xl):
-    """I x for a rigid-body inertia (m, h, I_O) and motion (xa; xl): (I_O xa + h x xl ; m xl - h x xa)."""
-    return vadd(mv(io, xa), vcross(h, xl)), vsub(vscale(m, xl), vcross(h, xa))
-
-
-@njit(**_inl)
 def coriolis_sample(ints, floats, q, qd, ws, cws, cor):
     """C(q, qd) (n, n) into ``cor`` for one state."""
     if _nonfinite(q):
@@ -100,27 +94,13 @@ def coriolis_sample(ints, floats, q, qd, ws, cws, cor):
         # spatial velocity about the world origin: (w_w ; v_w + p_w x w_w)
         ww = mv(rw, load(vecs[2], k))
         vo = vadd(mv(rw, load(vecs[4], k)), vcross(pw, ww))
-        uw = mv(rw, (floats[i, _U], floats[i, _U + 1], floats[i, _U + 2]))
-        if ints[i, 1] == 0:     # revolute about the axis through p_w: (u ; p_w x u)
-            sa, sl = uw, vcross(pw, uw)
-        else:
-            sa, sl = zero, uw
+        sa, sl = world_axis(ints, floats, i, rw, pw)
         # S' = v x S (motion cross product)
         sda, sdl = vcross(ww, sa), vadd(vcross(ww, sl), vcross(vo, sa))
         for r in range(3):
             motion[k, r], motion[k, 3 + r], motion[k, 6 + r], motion[k, 9 + r] = sa[r], sl[r], sda[r], sdl[r]
-        # the body's inertia about the world origin, world axes
-        m = floats[i, _M]
-        cw = vadd(mv(rw, (floats[i, _C], floats[i, _C + 1], floats[i, _C + 2])), pw)
-        h = vscale(m, cw)
-        io = mm(mm(rw, inertia_of(floats, i)), mt(rw))
-        cc = vdot(cw, cw)
-        icomp[k, 0] = m
-        for r in range(3):
-            icomp[k, 1 + r] = h[r]
-            for c in range(3):
-                icomp[k, 4 + 3 * r + c] = io[r][c] - m * cw[r] * cw[c] + (m * cc if r == c else 0.0)
-        _, _, io = load_inertia(icomp, k)
+        world_inertia(floats, i, rw, pw, icomp, k)        # the body's inertia about the world origin
+        m, h, io = load_inertia(icomp, k)
         wh = _cross_cross(ww, h)
         vh = _cross_cross(vo, h)
         wio = mm(_skew(ww), io)
@@ -140,9 +120,9 @@ def coriolis_sample(ints, floats, q, qd, ws, cws, cor):
         q21, q22 = _load_block(qcomp, k, 18), _load_block(qcomp, k, 27)
         sa, sl = _load6(motion, k, 0)
         sda, sdl = _load6(motion, k, 6)
-        fa, fl = _inertia_times(m, h, io, sda, sdl)
+        fa, fl = inertia_times(m, h, io, sda, sdl)
         fa, fl = vadd(fa, vadd(mv(q11, sa), mv(q12, sl))), vadd(fl, vadd(mv(q21, sa), mv(q22, sl)))
-        ga, gl = _inertia_times(m, h, io, sa, sl)
+        ga, gl = inertia_times(m, h, io, sa, sl)
         ha, hl = vadd(mtv(q11, sa), mtv(q21, sl)), vadd(mtv(q12, sa), mtv(q22, sl))
         cor[i, i] = vdot(sa, fa) + vdot(sl, fl)
         j = ints[i, 0]

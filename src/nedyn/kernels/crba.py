@@ -1,20 +1,15 @@
 """Mass matrix by the composite rigid body algorithm, and forward dynamics through it (numba kernels).
 
-Composite rigid body algorithm (Featherstone, *Rigid Body Dynamics Algorithms*, ch. 6):
-every body's inertia is summed into its parent's, tips first, so that body i's
-composite ``(m, h = m c, I_O)`` (mass, first moment and rotational inertia about
-joint i's origin, joint i's frame) is the whole subtree it carries.  The force that
-subtree needs for a unit motion of joint i,
+Composite rigid body algorithm (Featherstone, *Rigid Body Dynamics Algorithms*, ch. 6),
+in world coordinates as Pinocchio runs it: every body's spatial inertia about the world
+origin, ``(m, h = m c, I_O)`` in world axes, is summed into its parent's, tips first, so
+that body i's composite is the whole subtree it carries -- a plain sum, since all of them
+are about the same point in the same axes.  With S_i joint i's axis as a spatial motion
+(revolute through p: ``(u ; p x u)``, prismatic: ``(0 ; u)``), the subtree's momentum for a
+unit rate of joint i is ``F_i = I^C_i S_i`` and column i of M holds its projections on the
+axes of joint i and its ancestors:
 
-    revolute  (axis u):  f = u x h,   n = I_O u
-    prismatic (axis u):  f = m u,     n = h x u,
-
-is carried back up the chain; its projection on each ancestor's axis is one entry of
-column i of M.  Moving a composite from the child's frame into the parent's (R, p the
-child's pose in the parent) is the parallel-axis theorem with ``hh = R h``:
-
-    m' = m,  h' = hh + m p,
-    I' = R I_O R^T + m (p.p 1 - p p^T) + 2 (p.hh) 1 - p hh^T - hh p^T.
+    M[j, i] = M[i, j] = S_j . F_i,    F_i = (I_O sa + h x sl ; m sl - h x sa).
 
 Forward dynamics solves M(q) qdd = tau - b(q, qd) with b from the Newton-Euler pass at
 qdd = 0 (gravity, velocity terms, friction and external wrenches included, exactly as
@@ -29,9 +24,9 @@ import numpy as np
 from numba import njit, prange
 
 from ..model import ARMATURE
-from .rne import (OK, BAD_Q, BAD_QD, BAD_QDD, BAD_FEXT, BAD_SHAPE, _U, _M, _C, _I, _jit, _inl, _nonfinite,
-                  backward_pass, chunks, forward_pass, joint_motion, workspace)
-from .vec3 import load, load_mat, mm, mt, mv, vadd, vcross, vdot, vscale
+from .rne import (OK, BAD_Q, BAD_QD, BAD_QDD, BAD_FEXT, BAD_SHAPE, _U, _M, _C, _jit, _inl, _nonfinite,
+                  backward_pass, chunks, forward_pass, inertia_of, joint_motion, workspace)
+from .vec3 import load, load_mat, mm, mt, mv, store, store_mat, vadd, vcross, vdot, vscale, vsub
 
 SINGULAR = 6           # status: the mass matrix is not positive definite
 BAD_TAU = BAD_QDD      # tau takes qdd's place in the argument list of the forward kernels
@@ -51,12 +46,13 @@ def first_failure(status, where):
 
 @njit(**_jit)
 def composite_workspace(n):
-    """Scratch for one sample, one allocation: composite inertias (n+1, 13) = (m, h, I_O), zeros (n,), M (n, n)."""
-    buf = np.zeros(13 * (n + 1) + n + n * n)
+    """Scratch for one sample, one allocation: composites (n+1, 13) = (m, h, I_O), axes S (n+1, 6), zeros (n,), M (n, n)."""
+    buf = np.zeros(19 * (n + 1) + n + n * n)
     comp = buf[:13 * (n + 1)].reshape((n + 1, 13))
-    zero = buf[13 * (n + 1):13 * (n + 1) + n]
-    mass = buf[13 * (n + 1) + n:].reshape((n, n))
-    return comp, zero, mass
+    axes = buf[13 * (n + 1):19 * (n + 1)].reshape((n + 1, 6))
+    zero = buf[19 * (n + 1):19 * (n + 1) + n]
+    mass = buf[19 * (n + 1) + n:].reshape((n, n))
+    return comp, axes, zero, mass
 
 
 @njit(**_inl)
@@ -68,67 +64,65 @@ def load_inertia(comp, k):
 
 
 @njit(**_inl)
-def body_inertia(floats, i, comp, k):
-    """comp[k] = (m, m c, I_O): body i's own inertia about its frame origin (parallel axes from the centre of mass)."""
+def world_inertia(floats, i, rw, pw, comp, k):
+    """comp[k] = (m, m c_w, I_O): body i's inertia about the world origin, world axes (pose rw, pw)."""
     m = floats[i, _M]
-    c = (floats[i, _C], floats[i, _C + 1], floats[i, _C + 2])
-    cc = vdot(c, c)
+    cw = vadd(mv(rw, (floats[i, _C], floats[i, _C + 1], floats[i, _C + 2])), pw)
+    io = mm(mm(rw, inertia_of(floats, i)), mt(rw))
+    cc = vdot(cw, cw)
     comp[k, 0] = m
     for r in range(3):
-        comp[k, 1 + r] = m * c[r]
-        for s in range(3):
-            comp[k, 4 + 3 * r + s] = floats[i, _I + 3 * r + s] - m * c[r] * c[s] + (m * cc if r == s else 0.0)
+        comp[k, 1 + r] = m * cw[r]
+        for c in range(3):
+            comp[k, 4 + 3 * r + c] = io[r][c] - m * cw[r] * cw[c] + (m * cc if r == c else 0.0)
 
 
 @njit(**_inl)
-def add_transformed_inertia(m, h, io, r, p, comp, kp):
-    """comp[kp] += the composite (m, h, io) moved from a child's frame into its parent's (r, p: child pose)."""
-    hh = mv(r, h)
-    rir = mm(mm(r, io), mt(r))
-    pp, ph = vdot(p, p), vdot(p, hh)
-    comp[kp, 0] += m
-    for a in range(3):
-        comp[kp, 1 + a] += hh[a] + m * p[a]
-        for b in range(3):
-            comp[kp, 4 + 3 * a + b] += rir[a][b] - m * p[a] * p[b] - p[a] * hh[b] - hh[a] * p[b] \
-                + (m * pp + 2.0 * ph if a == b else 0.0)
+def world_axis(ints, floats, i, rw, pw):
+    """Joint i's motion axis S = (sa ; sl) about the world origin, world axes."""
+    uw = mv(rw, (floats[i, _U], floats[i, _U + 1], floats[i, _U + 2]))
+    if ints[i, 1] == 0:     # revolute about the line through pw: (u ; pw x u)
+        return uw, vcross(pw, uw)
+    return (0.0, 0.0, 0.0), uw
 
 
 @njit(**_inl)
-def crba_pass(ints, floats, rot, p, comp, mass):
-    """Backward pass of the composite rigid body algorithm: fills ``mass`` (n, n), armature on the diagonal.
+def inertia_times(m, h, io, xa, xl):
+    """I x for a rigid-body inertia (m, h, I_O) and a motion (xa ; xl): (I_O xa + h x xl ; m xl - h x xa)."""
+    return vadd(mv(io, xa), vcross(h, xl)), vsub(vscale(m, xl), vcross(h, xa))
 
-    ``rot``, ``p``: per-body parent <- child rotation and child origin (rows i + 1, as in the RNE workspace).
-    """
+
+@njit(**_inl)
+def crba_pass(ints, floats, rot_w, p_w, comp, axes, mass):
+    """The composite rigid body algorithm over world poses (rows i + 1 of ``rot_w``, ``p_w``): fills ``mass`` (n, n).
+
+    The armature is added on the diagonal.  ``comp`` and ``axes`` are scratch (n+1, 13) and (n+1, 6)."""
     n = ints.shape[0]
     for i in range(n):
-        body_inertia(floats, i, comp, i + 1)
+        k = i + 1
+        rw, pw = load_mat(rot_w, k), load(p_w, k)
+        world_inertia(floats, i, rw, pw, comp, k)
+        sa, sl = world_axis(ints, floats, i, rw, pw)
+        for r in range(3):
+            axes[k, r], axes[k, 3 + r] = sa[r], sl[r]
         for j in range(n):
             mass[i, j] = 0.0
     for i in range(n - 1, -1, -1):
         k, kp = i + 1, ints[i, 0] + 1
         m, h, io = load_inertia(comp, k)
-        u = (floats[i, _U], floats[i, _U + 1], floats[i, _U + 2])
-        if ints[i, 1] == 0:      # the subtree's force for a unit rate of joint i, about its origin
-            f, nm = vcross(u, h), mv(io, u)
-            mass[i, i] = vdot(u, nm) + floats[i, ARMATURE]
-        else:
-            f, nm = vscale(m, u), vcross(h, u)
-            mass[i, i] = vdot(u, f) + floats[i, ARMATURE]
-        # carry it up the chain: f' = R f ; n' = R n + p x f' ; project on each ancestor's axis
-        j, kk = ints[i, 0], k
+        sa, sl = (axes[k, 0], axes[k, 1], axes[k, 2]), (axes[k, 3], axes[k, 4], axes[k, 5])
+        fa, fl = inertia_times(m, h, io, sa, sl)      # the subtree's momentum for a unit rate of joint i
+        mass[i, i] = vdot(sa, fa) + vdot(sl, fl) + floats[i, ARMATURE]
+        j = ints[i, 0]
         while j >= 0:
-            r = load_mat(rot, kk)
-            f = mv(r, f)
-            nm = vadd(mv(r, nm), vcross(load(p, kk), f))
-            uj = (floats[j, _U], floats[j, _U + 1], floats[j, _U + 2])
-            value = vdot(uj, nm) if ints[j, 1] == 0 else vdot(uj, f)
+            value = vdot((axes[j + 1, 0], axes[j + 1, 1], axes[j + 1, 2]), fa) \
+                + vdot((axes[j + 1, 3], axes[j + 1, 4], axes[j + 1, 5]), fl)
             mass[i, j] = value
             mass[j, i] = value
-            kk = j + 1
             j = ints[j, 0]
         if kp > 0:
-            add_transformed_inertia(m, h, io, load_mat(rot, k), load(p, k), comp, kp)
+            for r in range(13):
+                comp[kp, r] += comp[k, r]
 
 
 @njit(**_inl)
@@ -179,24 +173,28 @@ def ltl_solve(ints, factor, x):
 
 @njit(**_jit)
 def crba_workspace(n):
-    """Scratch of the mass matrix alone, one allocation: rotations (n+1, 3, 3), origins (n+1, 3), composites (n+1, 13)."""
-    buf = np.zeros(25 * (n + 1))
-    return buf[:9 * (n + 1)].reshape((n + 1, 3, 3)), buf[9 * (n + 1):12 * (n + 1)].reshape((n + 1, 3)), \
-        buf[12 * (n + 1):].reshape((n + 1, 13))
+    """Scratch of the mass matrix alone, one allocation: world rotations (n+1, 3, 3) and origins (n+1, 3),
+    composites (n+1, 13), axes (n+1, 6)."""
+    buf = np.zeros(31 * (n + 1))
+    m = n + 1
+    return (buf[:9 * m].reshape((m, 3, 3)), buf[9 * m:12 * m].reshape((m, 3)), buf[12 * m:25 * m].reshape((m, 13)),
+            buf[25 * m:].reshape((m, 6)))
 
 
 @njit(**_inl)
 def mass_matrix_sample(ints, floats, q, cws, mass):
     if _nonfinite(q):
         return BAD_Q
-    rot, p, comp = cws
-    for i in range(ints.shape[0]):
+    rot_w, p_w, comp, axes = cws
+    store_mat(rot_w, 0, ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0)))
+    store(p_w, 0, (0.0, 0.0, 0.0))
+    for i in range(ints.shape[0]):       # world poses only: R_w = R_w,parent R ; p_w = p_w,parent + R_w,parent p
+        k, kp = i + 1, ints[i, 0] + 1
         r, pk = joint_motion(floats, ints[i, 1], i, q[i])
-        for a in range(3):
-            p[i + 1, a] = pk[a]
-            for b in range(3):
-                rot[i + 1, a, b] = r[a][b]
-    crba_pass(ints, floats, rot, p, comp, mass)
+        rwp = load_mat(rot_w, kp)
+        store_mat(rot_w, k, mm(rwp, r))
+        store(p_w, k, vadd(load(p_w, kp), mv(rwp, pk)))
+    crba_pass(ints, floats, rot_w, p_w, comp, axes, mass)
     return OK
 
 
@@ -242,13 +240,13 @@ def forward_sample(ints, floats, gravity, q, qd, tau, fext, fext_world, ws, cws,
     if _nonfinite(fext):
         return BAD_FEXT
     n = ints.shape[0]
-    comp, zero, mass = cws
+    comp, axes, zero, mass = cws
     base_acc = (-gravity[0], -gravity[1], -gravity[2])
-    forward_pass(ints, floats, base_acc, q, qd, zero, ws, fext_world)
+    forward_pass(ints, floats, base_acc, q, qd, zero, ws, True)      # world poses for the mass matrix too
     backward_pass(ints, floats, q, qd, zero, fext, fext_world, ws, qdd)    # qdd <- b(q, qd, f_ext)
     for i in range(n):
         qdd[i] = tau[i] - qdd[i]
-    crba_pass(ints, floats, ws[0], ws[2][0], comp, mass)
+    crba_pass(ints, floats, ws[1], ws[2][1], comp, axes, mass)
     status = ltl_factor(ints, mass)
     if status != OK:
         return status
