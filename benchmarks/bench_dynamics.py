@@ -40,7 +40,8 @@ def main():
     q0, qd0, tau0 = q[0].copy(), qd[0].copy(), tau[0].copy()
     row("mass matrix, one call (crba)", per_call(lambda: nedyn.mass_matrix(robot, q0), number=20000),
         per_call(lambda: pin.crba(model, data, q0), number=20000), 1.5)
-    row("forward dynamics, one call (aba)", per_call(lambda: nedyn.forward_dynamics(robot, q0, qd0, tau0), number=20000),
+    row("forward dynamics, one call (aba)",
+        per_call(lambda: nedyn.forward_dynamics(robot, q0, qd0, tau0), number=20000),
         per_call(lambda: pin.aba(model, data, q0, qd0, tau0), number=20000), 1.5)
     row("Coriolis matrix, one call", per_call(lambda: nedyn.coriolis_matrix(robot, q0, qd0), number=20000),
         per_call(lambda: pin.computeCoriolisMatrix(model, data, q0, qd0), number=20000), 3.0)

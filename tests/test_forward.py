@@ -1,4 +1,4 @@
-"""Forward dynamics against Pinocchio's ABA, and as the exact inverse of inverse_dynamics (friction, armature, f_ext)."""
+"""Forward dynamics against Pinocchio's ABA, and as the inverse of inverse_dynamics (friction, armature, f_ext)."""
 
 import numpy as np
 import pytest

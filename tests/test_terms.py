@@ -1,4 +1,4 @@
-"""Mass matrix, Coriolis matrix, gravity, energies and Jacobian against Pinocchio, the 2R closed form and finite differences."""
+"""M, C, g, energies and the Jacobian against Pinocchio, the 2R closed form and finite differences."""
 
 import numpy as np
 import pytest
@@ -72,7 +72,8 @@ def test_mdot_minus_2c_is_skew_symmetric(name, rng):
     q, qd = _states(rng, robot, 10)
     step = 1e-6
     for k in range(10):
-        mdot = (nedyn.mass_matrix(robot, q[k] + step * qd[k]) - nedyn.mass_matrix(robot, q[k] - step * qd[k])) / (2 * step)
+        ahead, behind = q[k] + step * qd[k], q[k] - step * qd[k]
+        mdot = (nedyn.mass_matrix(robot, ahead) - nedyn.mass_matrix(robot, behind)) / (2 * step)
         c = nedyn.coriolis_matrix(robot, q[k], qd[k])
         s = mdot - 2 * c
         scale = max(1.0, np.abs(mdot).max())

@@ -29,7 +29,7 @@ def parse_vector(tokens, what, n):
 
 
 def parse_payload(text, what="--payload"):
-    """``m=5,com=0,0,0.1[,inertia=Ixx,Iyy,Izz[,Ixy,Ixz,Iyz]][,link=NAME]`` -> keyword arguments of Robot.with_payload."""
+    """``m=5,com=0,0,0.1[,inertia=Ixx,Iyy,Izz[,Ixy,Ixz,Iyz]][,link=NAME]`` -> Robot.with_payload's arguments."""
     fields, key = {}, None
     for token in (t.strip() for t in text.split(",")):
         if "=" in token:

@@ -46,7 +46,8 @@ def first_failure(status, where):
 
 @njit(**_jit)
 def composite_workspace(n):
-    """Scratch for one sample, one allocation: composites (n+1, 13) = (m, h, I_O), axes S (n+1, 6), zeros (n,), M (n, n)."""
+    """Scratch for one sample, one allocation: composites (n+1, 13) = (m, h, I_O), axes S (n+1, 6),
+    zeros (n,), M (n, n)."""
     buf = np.zeros(19 * (n + 1) + n + n * n)
     comp = buf[:13 * (n + 1)].reshape((n + 1, 13))
     axes = buf[13 * (n + 1):19 * (n + 1)].reshape((n + 1, 6))

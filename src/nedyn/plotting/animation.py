@@ -16,7 +16,8 @@ _PLANES = {"xy": 2, "xz": 1, "yz": 0}     # plane -> the coordinate that stays c
 
 
 def motion_plane(robot, q, rtol=1e-9):
-    """``"xy"``, ``"xz"`` or ``"yz"`` when every joint origin and the tool stay in that plane over ``q`` (k, n), else None."""
+    """``"xy"``, ``"xz"`` or ``"yz"`` when every joint origin and the tool stay in that plane over ``q`` (k, n);
+    else None."""
     points = np.concatenate([body_poses(robot, q)[..., :3, 3], frame_pose(robot, q)[..., None, :3, 3]], axis=-2)
     points = points.reshape(-1, 3)
     scale = max(float(np.max(np.abs(points))), 1e-9)

@@ -1,4 +1,5 @@
-"""The lecture's closing point, run: computed-torque control of the two-link arm, with and without a payload its model does not know.
+"""The lecture's closing point, run: computed-torque control of the two-link arm,
+with and without a payload its model does not know.
 
 Used by ``nedyn lecture``: Newton-Euler inverse dynamics evaluated numerically, in the
 loop, is what model-based control needs; a load the model lacks shows up as tracking error,
