@@ -149,3 +149,10 @@ def test_csv_and_dataframe(tmp_path):
     else:
         frame = res.to_dataframe()
         np.testing.assert_allclose(frame["q1"].to_numpy(), res.q[:, 0])
+
+
+def test_fixed_step_with_a_period_that_does_not_divide_the_duration():
+    robot = _slider()
+    res = nedyn.simulate(robot, [0.0], [0.0], 0.1, torque=[2.0 * 9.81 + 2.0], dt=0.03)   # net acceleration 1
+    np.testing.assert_allclose(res.t, [0.0, 0.03, 0.06, 0.09, 0.1], atol=1e-12)
+    np.testing.assert_allclose(res.q[:, 0], 0.5 * res.t ** 2, atol=1e-10)

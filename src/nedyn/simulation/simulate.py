@@ -279,12 +279,12 @@ class _Runner:
             self.states.append(y)
             self.taus.append(tau)
             solver = self.solver(self._rhs(lambda t, q, qd: tau), t0, y, t1, rtol=self.rtol, atol=self.atol,
-                                 first_step=first_step)
+                                 first_step=None if first_step is None else min(first_step, t1 - t0))
             while solver.status == "running":
                 stepped = self._step(solver)
                 if stepped is None or not self._check(*stepped, solver.t, solver.y, solver.dense_output()):
                     return
-            first_step = min(solver.step_size, t1 - t0) if solver.step_size else None
+            first_step = solver.step_size or None      # the next period starts with the step that worked here
             y = solver.y.copy()
         self.times.append(duration)
         self.states.append(y)
