@@ -76,6 +76,12 @@ def test_bad_input():
         nedyn.forward_dynamics(robot, np.zeros((2, 2)), [[0, 0], [0, np.inf]], np.zeros(2))
     with pytest.raises(ValueError, match="tau: expected shape"):
         nedyn.forward_dynamics(robot, np.zeros(2), np.zeros(2), np.zeros(3))
+    bad_wrench = np.zeros((2, 6))
+    bad_wrench[1, 4] = np.nan
+    with pytest.raises(ValueError, match="f_ext contains NaN"):
+        nedyn.forward_dynamics(robot, np.zeros(2), np.zeros(2), np.zeros(2), f_ext=bad_wrench)
+    with pytest.raises(ValueError, match="f_ext: expected shape"):
+        nedyn.forward_dynamics(robot, np.zeros(2), np.zeros(2), np.zeros(2), f_ext=np.zeros((3, 6)))
 
 
 def test_singular_mass_matrix_is_a_model_error():
