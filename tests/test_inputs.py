@@ -108,3 +108,16 @@ def test_nonfinite_in_the_last_short_block_of_a_batch(arm):
     q[20, 0] = np.inf
     with pytest.raises(ValueError, match=r"^q contains NaN or infinite values \(first at batch index \(20,\)\)"):
         nedyn.inverse_dynamics(arm, q, np.zeros(2), np.zeros(2))
+
+
+def test_every_kind_of_vector_gives_the_same_single_call(arm):
+    """The lean single-call path takes only C-contiguous writable float64; the rest must agree with it."""
+    q, qd, qdd = np.array([0.3, -0.2]), np.array([1.0, 0.5]), np.array([-0.7, 0.1])
+    expected = nedyn.inverse_dynamics(arm, q, qd, qdd)
+    strided = np.zeros((2, 3))
+    strided[:, 1] = q
+    readonly = q.copy()
+    readonly.setflags(write=False)
+    for variant in (strided[:, 1], readonly, q.astype(np.float32), [0.3, -0.2], tuple(q), q.reshape(1, 2)[0]):
+        np.testing.assert_allclose(nedyn.inverse_dynamics(arm, variant, qd, qdd), expected, rtol=1e-6)
+    assert nedyn.inverse_dynamics(arm, np.array([0, 0]), np.array([0, 0]), np.array([0, 0])).dtype == np.float64

@@ -199,11 +199,15 @@ class CompiledModel:
     ``floats[i]`` packs the fixed rotation and translation, axis, mass, centre of mass,
     inertia about the centre of mass, friction and armature (see the column slices at the
     top of this module); ``gravity`` is the gravity acceleration in world coordinates.
+    ``packed`` holds all three in one array, for the lean single-call kernel, whose cost is
+    mostly the per-argument dispatch: rows 0..n-1 are ``floats`` with parent and joint type
+    appended as two more columns, row n starts with ``gravity``.
     """
 
     ints: np.ndarray
     floats: np.ndarray
     gravity: np.ndarray
+    packed: np.ndarray = None
 
     @property
     def n(self) -> int:
@@ -386,8 +390,11 @@ class Robot:
             row[COM] = b.com
             row[INERTIA] = np.asarray(b.inertia, dtype=float).ravel()
             row[VISCOUS], row[COULOMB], row[ARMATURE] = b.viscous, b.coulomb, b.armature
-        for arr in (ints, floats):
-            arr.setflags(write=False)
         gravity = np.array(self.gravity, dtype=float)
-        gravity.setflags(write=False)
-        return CompiledModel(ints, floats, gravity)
+        packed = np.zeros((self.n + 1, N_FLOAT_COLS + 2))
+        packed[:-1, :N_FLOAT_COLS] = floats
+        packed[:-1, N_FLOAT_COLS:] = ints
+        packed[-1, :3] = gravity
+        for arr in (ints, floats, gravity, packed):
+            arr.setflags(write=False)
+        return CompiledModel(ints, floats, gravity, packed)

@@ -27,7 +27,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from ..model import ROT, POS, AXIS, MASS, COM, INERTIA, VISCOUS, COULOMB, ARMATURE  # noqa: F401 (layout)
+from ..model import ROT, POS, AXIS, MASS, COM, INERTIA, VISCOUS, COULOMB, ARMATURE, N_FLOAT_COLS  # noqa: F401
 from .vec3 import load, load_mat, mm, mtv, mv, store, store_mat, vadd, vcross, vdot, vscale, vsub
 
 _R0, _P0, _U, _M, _C, _I = ROT.start, POS.start, AXIS.start, MASS, COM.start, INERTIA.start
@@ -295,16 +295,21 @@ def rne(ints, floats, gravity, q, qd, qdd, fext, opts, tau, loads):
 
 
 @njit(**_jit)
-def rne_tau(ints, floats, gravity, q, qd, qdd, tau):
+def rne_tau(packed, q, qd, qdd, tau):
     """Lean single-sample entry for the common call (no external wrench, torques only).
 
-    The Python side checks only that q, qd, qdd are 1-D float arrays; their lengths are
-    checked here (BAD_SHAPE sends the caller to the slow path, which names the argument)."""
-    n = ints.shape[0]
+    Takes the model as one array (``CompiledModel.packed``), as dispatch costs per argument.
+    Lengths are checked here (BAD_SHAPE sends the caller to the full path, which names the
+    argument); the types are checked by the dispatcher (see :mod:`nedyn.dynamics`)."""
+    n = packed.shape[0] - 1
     if q.shape[0] != n or qd.shape[0] != n or qdd.shape[0] != n or tau.shape[0] != n:
         return BAD_SHAPE
+    ints = np.empty((n, 2), dtype=np.int64)
+    for i in range(n):
+        ints[i, 0], ints[i, 1] = int(packed[i, N_FLOAT_COLS]), int(packed[i, N_FLOAT_COLS + 1])
     ws = workspace(n)
-    return rne_sample(ints, floats, gravity, q, qd, qdd, ws[2][0, :0, :], 0, ws, tau, ws[2][0, :0, :], 0)
+    none = ws[2][0, :0, :]
+    return rne_sample(ints, packed[:n, :N_FLOAT_COLS], packed[n, :3], q, qd, qdd, none, 0, ws, tau, none, 0)
 
 
 @njit(**_jit)
