@@ -138,3 +138,16 @@ def test_console_script_is_installed():
     result = subprocess.run(["nedyn", "--version"], capture_output=True, text=True,
                             env={**os.environ, "PATH": os.path.dirname(sys.executable) + os.pathsep + os.environ["PATH"]})
     assert result.returncode == 0 and result.stdout.startswith("nedyn ")
+
+
+def test_written_files_get_the_usual_permissions(tmp_path):
+    from nedyn.io import atomic_write
+
+    path = tmp_path / "x.csv"
+    old = os.umask(0o022)
+    try:
+        atomic_write(str(path), "a,b\n")
+    finally:
+        os.umask(old)
+    assert (path.stat().st_mode & 0o777) == 0o644
+    assert not [p for p in os.listdir(tmp_path) if p.startswith(".nedyn-")]

@@ -23,6 +23,12 @@ class OutputExistsError(FileExistsError):
     """An output file exists and ``force`` was not given."""
 
 
+def _umask():
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
 def check_writable(paths, force=False):
     """Raise OutputExistsError if any of ``paths`` exists and ``force`` is false (checked before writing anything)."""
     if force:
@@ -43,6 +49,7 @@ def atomic_write(path, data, force=False):
     try:
         with os.fdopen(fd, mode, **({} if mode == "wb" else {"newline": "", "encoding": "utf-8"})) as fh:
             fh.write(data)
+        os.chmod(tmp, 0o666 & ~_umask())     # mkstemp makes 0600; give the file the usual permissions
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):
