@@ -14,21 +14,6 @@ from .inputs import as_joint_array, broadcast_batch, raise_nonfinite, states_and
 from .kernels import rne as _k
 from .kernels import rne_lanes as _lanes
 
-_LEAN = None
-
-
-def _lean_kernel():
-    """The lean single-call kernel, compiled (or loaded from the cache) for its one signature."""
-    global _LEAN
-    import numba
-
-    vector = numba.types.Array(numba.float64, 1, "C")
-    model = numba.types.Array(numba.float64, 2, "C", readonly=True)
-    kernel = _k.rne_tau
-    kernel.compile((model, vector, vector, vector, vector))
-    kernel.disable_compile()
-    _LEAN = kernel
-    return kernel
 _NO_FEXT = np.zeros((0, 6))
 _NO_LOADS = np.zeros((0, 6))
 _STATE_NAMES = ("q", "qd", "qdd", "f_ext")
@@ -94,20 +79,17 @@ def inverse_dynamics(robot, q, qd, qdd, f_ext=None, f_ext_frame="local"):
     -------
     tau : ndarray, shape (..., n)
     """
-    if f_ext is None:
-        # The common single call, kept lean: the kernel accepts only C-contiguous, writable
-        # float64 vectors (it may not compile others), so the dispatcher itself checks the types
-        # and anything else (lists, batches, other dtypes) raises TypeError and takes the full path.
+    if f_ext is None:     # the common single call, kept lean (see nedyn.kernels.lean)
         packed = robot.compiled.packed
         tau = np.empty(packed.shape[0] - 1)
         try:
-            status = (_LEAN or _lean_kernel())(packed, q, qd, qdd, tau)
+            status = _k.RNE_TAU.call(packed, q, qd, qdd, tau)
         except TypeError:
-            status = _k.BAD_SHAPE
+            status = None
         if status == _k.OK:
             return tau
-        if status != _k.BAD_SHAPE:
-            _raise_bad_result([np.asarray(q)[None], np.asarray(qd)[None], np.asarray(qdd)[None]], 0, ())
+        if status is not None and status != _k.BAD_SHAPE:
+            _raise_bad_result([q[None], qd[None], qdd[None]], 0, ())   # the lean kernel took them: arrays
     return _run_rne(robot, q, qd, qdd, f_ext, f_ext_frame, None)[0]
 
 

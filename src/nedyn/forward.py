@@ -15,7 +15,6 @@ from .inputs import states_and_wrenches
 from .kernels import crba as _kb
 from .terms import raise_state_error
 
-_F64 = np.dtype(np.float64)
 _NAMES = ("q", "qd", "tau", "f_ext")
 
 
@@ -47,15 +46,10 @@ def forward_dynamics(robot, q, qd, tau, f_ext=None, f_ext_frame="local"):
         A singular mass matrix (a joint that moves neither mass nor armature).
     """
     model = robot.compiled
-    if f_ext is None and type(q) is np.ndarray and type(qd) is np.ndarray and type(tau) is np.ndarray \
-            and q.dtype is _F64 and qd.dtype is _F64 and tau.dtype is _F64 and q.ndim == qd.ndim == tau.ndim == 1:
-        # the common single call, kept lean: lengths and finiteness are checked in the kernel
-        qdd = np.empty(q.shape[0])
-        status = _kb.forward_lean(model.ints, model.floats, model.gravity, q, qd, tau, qdd)
-        if status == _kb.OK:
+    if f_ext is None:     # the common single call, kept lean (see nedyn.kernels.lean)
+        qdd = np.empty(model.n)
+        if _kb.FORWARD.run(lambda status: raise_state_error(status, _NAMES), model.packed, q, qd, tau, qdd):
             return qdd
-        if status != _kb.BAD_SHAPE:
-            raise_state_error(status, _NAMES)
     n = model.n
     _check_frame(f_ext_frame, "f_ext_frame")
     batch, flat, fext = states_and_wrenches((q, qd, tau), _NAMES, n, f_ext)

@@ -16,29 +16,25 @@ import numpy as np
 
 from .dynamics import frame_pose, inverse_dynamics, link_kinematics
 from .errors import ModelError
-from .inputs import as_joint_array, broadcast_batch, fast_vector, raise_nonfinite
+from .inputs import as_joint_array, broadcast_batch, raise_nonfinite
 from .kernels import coriolis as _kc
 from .kernels import crba as _kb
 
-_F64 = np.dtype(np.float64)
 _Q_QD = ("q", "qd")
 
 
 def run_kernel(robot, arrays, names, per_sample, single, batched, extra=()):
     """Check and broadcast ``arrays`` (per-joint states), run a single or batched kernel, shape the result.
 
-    ``per_sample`` is the output shape of one sample; the kernels take
-    ``(ints, floats, *extra, *states, out)`` and return a status (single) or (status, sample) (batched).
+    ``per_sample`` is the output shape of one sample.  ``single`` is a lean kernel
+    (:class:`nedyn.kernels.lean.Lean`) taking ``(packed, *states, out)`` and returning a status; ``batched(ints,
+    floats, *extra, *states, out)`` returns (status, first bad sample).
     """
     model = robot.compiled
-    n = model.n
-    fast = [fast_vector(x, n) for x in arrays]
-    if all(x is not None for x in fast):
-        out = np.empty(per_sample)
-        status = single(model.ints, model.floats, *extra, *fast, out)
-        if status:
-            raise_state_error(status, names)
+    out = np.empty(per_sample)
+    if single.run(lambda status: raise_state_error(status, names), model.packed, *arrays, out):
         return out
+    n = model.n
     arrs = [as_joint_array(x, nm, n) for x, nm in zip(arrays, names)]
     batch, flat = broadcast_batch(arrs, names, [(n,)] * len(arrs))
     count = flat[0].shape[0]
@@ -75,17 +71,15 @@ def mass_matrix(robot, q):
         (mixed) or kg (prismatic-prismatic).  Joint armature is included on the diagonal,
         as :func:`nedyn.inverse_dynamics` adds ``armature * qdd``.
     """
-    if type(q) is np.ndarray and q.dtype is _F64 and q.ndim == 1:     # the common single call, kept lean
-        model = robot.compiled
-        n = q.shape[0]
-        out = np.empty((n, n))
-        status = _kb.crba(model.ints, model.floats, q, out)
-        if status == _kb.OK:
+    packed = robot.compiled.packed
+    n = packed.shape[0] - 1
+    out = np.empty((n, n))
+    try:                  # the common single call, kept lean (see nedyn.kernels.lean)
+        if _kb.CRBA.call(packed, q, out) == _kb.OK:
             return out
-        if status != _kb.BAD_SHAPE:
-            raise_state_error(status, ("q",))
-    n = robot.n
-    return run_kernel(robot, (q,), ("q",), (n, n), _kb.crba, _kb.crba_batch)
+    except TypeError:
+        pass
+    return run_kernel(robot, (q,), ("q",), (n, n), _kb.CRBA, _kb.crba_batch)
 
 
 def coriolis_matrix(robot, q, qd):
@@ -99,18 +93,8 @@ def coriolis_matrix(robot, q, qd):
     C : ndarray, shape (..., n, n)
         N m s (revolute rows and columns).
     """
-    if type(q) is np.ndarray and type(qd) is np.ndarray and q.dtype is _F64 and qd.dtype is _F64 \
-            and q.ndim == qd.ndim == 1:                                 # the common single call, kept lean
-        model = robot.compiled
-        n = q.shape[0]
-        out = np.empty((n, n))
-        status = _kc.coriolis(model.ints, model.floats, q, qd, out)
-        if status == _kb.OK:
-            return out
-        if status != _kb.BAD_SHAPE:
-            raise_state_error(status, _Q_QD)
     n = robot.n
-    return run_kernel(robot, (q, qd), _Q_QD, (n, n), _kc.coriolis, _kc.coriolis_batch)
+    return run_kernel(robot, (q, qd), _Q_QD, (n, n), _kc.CORIOLIS, _kc.coriolis_batch)
 
 
 def gravity_torques(robot, q):
@@ -129,7 +113,7 @@ def nonlinear_effects(robot, q, qd):
 
 
 def _energies(robot, q, qd):
-    return run_kernel(robot, (q, qd), _Q_QD, (2,), _kc.energy, _kc.energy_batch, (robot.compiled.gravity,))
+    return run_kernel(robot, (q, qd), _Q_QD, (2,), _kc.ENERGY, _kc.energy_batch, (robot.compiled.gravity,))
 
 
 def kinetic_energy(robot, q, qd):

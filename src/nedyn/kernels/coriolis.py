@@ -25,9 +25,11 @@ with v = (w; vo) the 6x6 (v x*) I is kept as four 3x3 blocks:
 import numpy as np
 from numba import njit, prange
 
+
+from .lean import Lean
 from ..model import ARMATURE
 from .crba import first_failure, inertia_times, load_inertia, world_axis, world_inertia
-from .rne import OK, BAD_Q, BAD_QD, BAD_SHAPE, _M, _C, _jit, _inl, _nonfinite, chunks, forward_pass, inertia_of, \
+from .rne import OK, BAD_Q, BAD_QD, BAD_SHAPE, _M, _C, _jit, _inl, _nonfinite, chunks, forward_pass, inertia_of, unpack, \
     workspace
 from .vec3 import load, load_mat, mm, mtv, mv, vadd, vcross, vdot
 
@@ -141,8 +143,11 @@ def coriolis_sample(ints, floats, q, qd, ws, cws, cor):
 
 
 @njit(**_jit)
-def coriolis(ints, floats, q, qd, cor):
-    """Single-sample Coriolis matrix; returns a status code (BAD_SHAPE for wrong lengths)."""
+def coriolis(packed, q, qd, cor):
+    """Single-sample Coriolis matrix; returns a status code (BAD_SHAPE for wrong lengths).
+
+    Lean entry: the model comes packed (see :mod:`nedyn.kernels.lean`)."""
+    ints, floats, _ = unpack(packed)
     n = ints.shape[0]
     if q.shape[0] != n or qd.shape[0] != n or cor.shape[0] != n or cor.shape[1] != n:
         return BAD_SHAPE
@@ -196,8 +201,9 @@ def energy_sample(ints, floats, gravity, q, qd, ws, out):
 
 
 @njit(**_jit)
-def energy(ints, floats, gravity, q, qd, out):
-    """Single-sample energies (kinetic, potential) into ``out`` (2,)."""
+def energy(packed, q, qd, out):
+    """Single-sample energies (kinetic, potential) into ``out`` (2,); lean entry, model packed."""
+    ints, floats, gravity = unpack(packed)
     n = ints.shape[0]
     if q.shape[0] != n or qd.shape[0] != n:
         return BAD_SHAPE
@@ -223,3 +229,8 @@ def energy_batch(ints, floats, gravity, q, qd, out):
     for c in prange(bounds.shape[0] - 1):
         status[c], where[c] = energy_range(ints, floats, gravity, q, qd, out, bounds[c], bounds[c + 1])
     return first_failure(status, where)
+
+
+# Lean single-sample entry points: one signature each, type-checked by the dispatcher.
+CORIOLIS = Lean(coriolis, (1, 1, 2))
+ENERGY = Lean(energy, (1, 1, 1))

@@ -23,9 +23,11 @@ import math
 import numpy as np
 from numba import njit, prange
 
+
+from .lean import Lean
 from ..model import ARMATURE
 from .rne import (OK, BAD_Q, BAD_QD, BAD_QDD, BAD_FEXT, BAD_SHAPE, _U, _M, _C, _jit, _inl, _nonfinite,
-                  backward_pass, chunks, forward_pass, inertia_of, joint_motion, workspace)
+                  backward_pass, chunks, forward_pass, inertia_of, joint_motion, unpack, workspace)
 from .vec3 import load, load_mat, mm, mt, mv, store, store_mat, vadd, vcross, vdot, vscale, vsub
 
 SINGULAR = 6           # status: the mass matrix is not positive definite
@@ -200,8 +202,11 @@ def mass_matrix_sample(ints, floats, q, cws, mass):
 
 
 @njit(**_jit)
-def crba(ints, floats, q, mass):
-    """Single-sample mass matrix (n, n) into ``mass``; returns a status code (BAD_SHAPE for wrong lengths)."""
+def crba(packed, q, mass):
+    """Single-sample mass matrix (n, n) into ``mass``; returns a status code (BAD_SHAPE for wrong lengths).
+
+    Lean entry: the model comes packed (see :mod:`nedyn.kernels.lean`)."""
+    ints, floats, _ = unpack(packed)
     n = ints.shape[0]
     if q.shape[0] != n or mass.shape[0] != n or mass.shape[1] != n:
         return BAD_SHAPE
@@ -256,8 +261,10 @@ def forward_sample(ints, floats, gravity, q, qd, tau, fext, fext_world, ws, cws,
 
 
 @njit(**_jit)
-def forward_lean(ints, floats, gravity, q, qd, tau, qdd):
-    """The common single call (no external wrench), with fewer arguments to pass; BAD_SHAPE for wrong lengths."""
+def forward_lean(packed, q, qd, tau, qdd):
+    """The common single call (no external wrench), model packed (see :mod:`nedyn.kernels.lean`);
+    BAD_SHAPE for wrong lengths."""
+    ints, floats, gravity = unpack(packed)
     n = ints.shape[0]
     if q.shape[0] != n or qd.shape[0] != n or tau.shape[0] != n or qdd.shape[0] != n:
         return BAD_SHAPE
@@ -288,3 +295,8 @@ def forward_batch(ints, floats, gravity, q, qd, tau, fext, opts, qdd):
         status[c], where[c] = forward_range(ints, floats, gravity, q, qd, tau, fext, opts, qdd, bounds[c],
                                             bounds[c + 1])
     return first_failure(status, where)
+
+
+# Lean single-sample entry points: one signature each, type-checked by the dispatcher.
+CRBA = Lean(crba, (1, 2))
+FORWARD = Lean(forward_lean, (1, 1, 1, 1))

@@ -27,12 +27,14 @@ import math
 import numpy as np
 from numba import njit, prange
 
+
+from .lean import Lean
+from .status import OK, BAD_Q, BAD_QD, BAD_QDD, BAD_FEXT, BAD_SHAPE, BAD_RESULT  # noqa: F401 (re-exported)
 from ..model import ROT, POS, AXIS, MASS, COM, INERTIA, VISCOUS, COULOMB, ARMATURE, N_FLOAT_COLS  # noqa: F401
 from .vec3 import load, load_mat, mm, mtv, mv, store, store_mat, vadd, vcross, vdot, vscale, vsub
 
 _R0, _P0, _U, _M, _C, _I = ROT.start, POS.start, AXIS.start, MASS, COM.start, INERTIA.start
 
-OK, BAD_Q, BAD_QD, BAD_QDD, BAD_FEXT, BAD_SHAPE, BAD_RESULT = 0, 1, 2, 3, 4, 5, 6
 
 # Fast-math without the no-NaN/no-Inf assumptions, which would let LLVM delete the finiteness checks.
 FASTMATH = {"contract", "reassoc", "nsz", "arcp", "afn"}
@@ -294,22 +296,31 @@ def rne(ints, floats, gravity, q, qd, qdd, fext, opts, tau, loads):
     return rne_sample(ints, floats, gravity, q, qd, qdd, fext, opts & 1, ws, tau, loads, opts & 2)
 
 
+@njit(**_inl)
+def unpack(packed):
+    """(ints, floats, gravity) from ``CompiledModel.packed``, for the lean single-call kernels.
+
+    Those take the model as one array because numba's dispatch costs per argument."""
+    n = packed.shape[0] - 1
+    ints = np.empty((n, 2), dtype=np.int64)
+    for i in range(n):
+        ints[i, 0], ints[i, 1] = int(packed[i, N_FLOAT_COLS]), int(packed[i, N_FLOAT_COLS + 1])
+    return ints, packed[:n, :N_FLOAT_COLS], packed[n, :3]
+
+
 @njit(**_jit)
 def rne_tau(packed, q, qd, qdd, tau):
     """Lean single-sample entry for the common call (no external wrench, torques only).
 
-    Takes the model as one array (``CompiledModel.packed``), as dispatch costs per argument.
     Lengths are checked here (BAD_SHAPE sends the caller to the full path, which names the
-    argument); the types are checked by the dispatcher (see :mod:`nedyn.dynamics`)."""
-    n = packed.shape[0] - 1
+    argument); the types by the dispatcher (see :mod:`nedyn.kernels.lean`)."""
+    ints, floats, gravity = unpack(packed)
+    n = ints.shape[0]
     if q.shape[0] != n or qd.shape[0] != n or qdd.shape[0] != n or tau.shape[0] != n:
         return BAD_SHAPE
-    ints = np.empty((n, 2), dtype=np.int64)
-    for i in range(n):
-        ints[i, 0], ints[i, 1] = int(packed[i, N_FLOAT_COLS]), int(packed[i, N_FLOAT_COLS + 1])
     ws = workspace(n)
     none = ws[2][0, :0, :]
-    return rne_sample(ints, packed[:n, :N_FLOAT_COLS], packed[n, :3], q, qd, qdd, none, 0, ws, tau, none, 0)
+    return rne_sample(ints, floats, gravity, q, qd, qdd, none, 0, ws, tau, none, 0)
 
 
 @njit(**_jit)
@@ -392,3 +403,7 @@ def kinematics_batch(ints, floats, q, qd, qdd, out):
     for c in prange(bounds.shape[0] - 1):
         bad[c] = kinematics_range(ints, floats, q, qd, qdd, out, bounds[c], bounds[c + 1])
     return bad.sum()
+
+
+# Lean single-sample entry points: one signature each, type-checked by the dispatcher.
+RNE_TAU = Lean(rne_tau, (1, 1, 1, 1))
