@@ -48,7 +48,8 @@ def forward_dynamics(robot, q, qd, tau, f_ext=None, f_ext_frame="local"):
     model = robot.compiled
     if f_ext is None:     # the common single call, kept lean (see nedyn.kernels.lean)
         qdd = np.empty(model.n)
-        if _kb.FORWARD.run(lambda status: raise_state_error(status, _NAMES), model.packed, q, qd, tau, qdd):
+        if _kb.FORWARD.run(lambda status: _raise(status, [q[None], qd[None], tau[None]], 0, ()),
+                           model.packed, q, qd, tau, qdd):
             return qdd
     n = model.n
     _check_frame(f_ext_frame, "f_ext_frame")
@@ -65,5 +66,17 @@ def forward_dynamics(robot, q, qd, tau, f_ext=None, f_ext_frame="local"):
     else:
         status, sample = 0, 0
     if status:
-        raise_state_error(status, _NAMES, sample, batch)
+        _raise(status, flat + [fext] if f_ext is not None else flat, sample, batch)
     return qdd.reshape(batch + (n,))
+
+
+def _raise(status, flat, sample, batch):
+    """A failed sample: name the non-finite input behind a non-finite acceleration, or the singular matrix."""
+    if status == _kb.BAD_RESULT:
+        for index, arr in enumerate(flat):
+            if not np.all(np.isfinite(arr[sample])):
+                raise_state_error(index + 1, _NAMES, sample, batch)
+        where = f" at batch index {tuple(int(i) for i in np.unravel_index(sample, batch))}" if batch else ""
+        raise ValueError(f"forward dynamics overflowed to a non-finite acceleration{where}: "
+                         "inputs too large for double precision")
+    raise_state_error(status, _NAMES, sample, batch)

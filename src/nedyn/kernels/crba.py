@@ -26,11 +26,11 @@ from numba import njit, prange
 
 from .lean import Lean
 from ..model import ARMATURE
+from .status import BAD_RESULT, SINGULAR
 from .rne import (OK, BAD_Q, BAD_QD, BAD_QDD, BAD_FEXT, BAD_SHAPE, _U, _M, _C, _jit, _inl, _nonfinite,
                   backward_pass, chunks, forward_pass, inertia_of, joint_motion, unpack, workspace)
 from .vec3 import load, load_mat, mm, mt, mv, store, store_mat, vadd, vcross, vdot, vscale, vsub
 
-SINGULAR = 6           # status: the mass matrix is not positive definite
 BAD_TAU = BAD_QDD      # tau takes qdd's place in the argument list of the forward kernels
 
 # A pivot below this fraction of the largest diagonal entry of M is taken as zero.
@@ -236,15 +236,10 @@ def crba_batch(ints, floats, q, mass):
 
 @njit(**_inl)
 def forward_sample(ints, floats, gravity, q, qd, tau, fext, fext_world, ws, cws, qdd):
-    """qdd = (M + armature)^-1 (tau - b(q, qd, f_ext)) for one state."""
-    if _nonfinite(q):
-        return BAD_Q
-    if _nonfinite(qd):
-        return BAD_QD
-    if _nonfinite(tau):
-        return BAD_TAU
-    if _nonfinite(fext):
-        return BAD_FEXT
+    """qdd = (M + armature)^-1 (tau - b(q, qd, f_ext)) for one state.
+
+    Returns BAD_RESULT when an acceleration is not finite (the inputs are checked through the
+    outputs, as in :func:`nedyn.kernels.rne.rne_sample`), SINGULAR for a singular mass matrix."""
     n = ints.shape[0]
     comp, axes, zero, mass = cws
     base_acc = (-gravity[0], -gravity[1], -gravity[2])
@@ -257,6 +252,9 @@ def forward_sample(ints, floats, gravity, q, qd, tau, fext, fext_world, ws, cws,
     if status != OK:
         return status
     ltl_solve(ints, mass, qdd)
+    for i in range(n):
+        if not math.isfinite(qdd[i]):
+            return BAD_RESULT
     return OK
 
 
