@@ -156,3 +156,14 @@ def test_fixed_step_with_a_period_that_does_not_divide_the_duration():
     res = nedyn.simulate(robot, [0.0], [0.0], 0.1, torque=[2.0 * 9.81 + 2.0], dt=0.03)   # net acceleration 1
     np.testing.assert_allclose(res.t, [0.0, 0.03, 0.06, 0.09, 0.1], atol=1e-12)
     np.testing.assert_allclose(res.q[:, 0], 0.5 * res.t ** 2, atol=1e-10)
+
+
+def test_progress_bar_on_request_only(capsys):
+    arm = nedyn.planar_2r()
+    quiet = nedyn.simulate(arm, [0.3, 0.0], None, 0.2)
+    assert "simulate" not in capsys.readouterr().err
+    shown = nedyn.simulate(arm, [0.3, 0.0], None, 0.2, progress=True)
+    assert "s simulated" in capsys.readouterr().err
+    np.testing.assert_array_equal(quiet.q, shown.q)
+    shown = nedyn.simulate(arm, [0.3, 0.0], None, 0.2, dt=0.01, progress=True)
+    assert "s simulated" in capsys.readouterr().err

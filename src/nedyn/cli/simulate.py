@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import os
 
+import sys
+
 import numpy as np
 
 from . import CLIError
@@ -163,7 +165,7 @@ def run_simulate(args):
             raise CLIError(f"{args.torque}: {exc}") from None
     paths = _outputs(args.out, ("simulation.csv", "motion.png", "torques.png", "animation.gif"), args.force,
                      not args.no_animation)
-    result = simulate(robot, q0, qd0, args.duration, torque=torque, dt=args.dt)
+    result = simulate(robot, q0, qd0, args.duration, torque=torque, dt=args.dt, progress=sys.stderr.isatty())
     result.to_csv(paths["simulation.csv"], force=args.force)
     save_figure(plot_motion(result, f"{robot.name}: simulated motion"), paths["motion.png"], args.force)
     _write_common(robot, result, paths, args.force, "animation.gif")
@@ -193,6 +195,7 @@ def run_control(args):
     paths = _outputs(args.out, ("control.csv", "tracking.png", "torques.png", "animation.gif"), args.force,
                      not args.no_animation)
     result = simulate(plant, start, None, args.duration + args.hold, controller=controller,
+                      progress=sys.stderr.isatty(),
                       reference=quintic(start, goal, args.duration), dt=args.dt)
     result.to_csv(paths["control.csv"], force=args.force)
     save_figure(plot_tracking(result, robot, f"{robot.name}: {args.controller}"), paths["tracking.png"], args.force)

@@ -86,7 +86,8 @@ def torque_profile(t, tau, kind="linear"):
 
 
 def simulate(robot, q0, qd0, duration, torque=None, controller=None, reference=None, dt=None, *,
-             output_dt=1e-3, method="DOP853", rtol=1e-10, atol=1e-10, max_speed=1e4, stop_at_limits=False):
+             output_dt=1e-3, method="DOP853", rtol=1e-10, atol=1e-10, max_speed=1e4, stop_at_limits=False,
+             progress=False):
     """Simulate the arm from ``(q0, qd0)`` for ``duration`` seconds.
 
     Parameters
@@ -120,6 +121,8 @@ def simulate(robot, q0, qd0, duration, torque=None, controller=None, reference=N
     stop_at_limits : bool
         End the run (flagged not successful) when a joint reaches a position limit;
         by default the run goes on and the event is recorded.
+    progress : bool
+        Show a progress bar of simulated time on stderr (tqdm); the CLI turns it on at a terminal.
 
     Returns
     -------
@@ -165,10 +168,15 @@ def simulate(robot, q0, qd0, duration, torque=None, controller=None, reference=N
     # A bad model or set-up is the caller's error, raised before anything runs.
     forward_dynamics(robot, q0, qd0, applied(0.0, q0, qd0))
     runner = _Runner(robot, getattr(scipy.integrate, method), rtol, atol, max_speed, stop_at_limits)
-    if dt is None:
-        runner.adaptive(applied, q0, qd0, duration, output_dt)
-    else:
-        runner.sampled(applied, q0, qd0, duration, float(dt))
+    from tqdm import tqdm
+
+    with tqdm(total=float(duration), unit="s", desc="simulate", disable=not progress, leave=False,
+              bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.3g}/{total:.3g} s simulated [{elapsed}]") as bar:
+        runner.bar = bar
+        if dt is None:
+            runner.adaptive(applied, q0, qd0, duration, output_dt)
+        else:
+            runner.sampled(applied, q0, qd0, duration, float(dt))
     return runner.result(applied, ref)
 
 
@@ -182,6 +190,12 @@ class _Runner:
         self.lower, self.upper = robot.lower, robot.upper
         self.times, self.states, self.taus = [], [], []
         self.events, self.failure = [], None
+        self.bar = None
+
+    def _progress(self, t):
+        """Move the progress bar (if any) to simulated time t."""
+        if self.bar is not None and not self.bar.disable:
+            self.bar.update(t - self.bar.n)
 
     def _rhs(self, torque_of):
         n, robot = self.n, self.robot
@@ -251,6 +265,7 @@ class _Runner:
             if stepped is None:
                 return
             dense = solver.dense_output()
+            self._progress(solver.t)
             ok = self._check(*stepped, solver.t, solver.y, dense)
             end = solver.t if ok else self.failure[0]
             while gi < grid.shape[0] and grid[gi] <= end:
@@ -286,6 +301,7 @@ class _Runner:
                     return
             first_step = solver.step_size or None      # the next period starts with the step that worked here
             y = solver.y.copy()
+            self._progress(t1)
         self.times.append(duration)
         self.states.append(y)
 
