@@ -49,14 +49,11 @@ def workspace(n):
     """Scratch arrays for one sample, carved from one allocation (it is made once per call or chunk).
 
     Returns (rot, rot_w, vecs): parent <- child rotations (n+1, 3, 3), world <- body rotations
-    (n+1, 3, 3), and the rows p, p_w, w, wd, v, a, f, n, tmp (9, max(n+1, 5), 3); row 0 is the base.
+    (n+1, 3, 3), and the rows p, p_w, w, wd, v, a, f, n (8, n+1, 3); row 0 is the base.
     """
-    rows = max(n + 1, 5)   # the tmp rows are used as 5 scratch vectors whatever n
-    buf = np.zeros(18 * (n + 1) + 27 * rows)
-    rot = buf[:9 * (n + 1)].reshape((n + 1, 3, 3))
-    rot_w = buf[9 * (n + 1):18 * (n + 1)].reshape((n + 1, 3, 3))
-    vecs = buf[18 * (n + 1):].reshape((9, rows, 3))
-    return rot, rot_w, vecs
+    m = n + 1
+    buf = np.zeros(42 * m)
+    return buf[:9 * m].reshape((m, 3, 3)), buf[9 * m:18 * m].reshape((m, 3, 3)), buf[18 * m:].reshape((8, m, 3))
 
 
 @njit(**_inl)
@@ -156,16 +153,6 @@ def parent_share(r, pk, fk, nk):
     return f_parent, vadd(mv(r, nk), vcross(pk, f_parent))
 
 
-@njit(**_jit)
-def joint_transform(floats, jtype, i, qi, rot, p):
-    """:func:`joint_motion` written into ``rot`` (3, 3) and ``p`` (3,)."""
-    r, pos = joint_motion(floats, jtype, i, qi)
-    for a in range(3):
-        p[a] = pos[a]
-        for b in range(3):
-            rot[a, b] = r[a][b]
-
-
 @njit(**_inl)
 def forward_pass(ints, floats, base_acc, q, qd, qdd, ws, world=True):
     """Poses, angular velocity/acceleration and origin velocity/acceleration of every body.
@@ -204,14 +191,6 @@ def com_acc(floats, i, w, wd, a):
     """a + wd x c + w x (w x c): acceleration of body i's centre of mass (tuples, body frame)."""
     c = (floats[i, _C], floats[i, _C + 1], floats[i, _C + 2])
     return vadd(a, vadd(vcross(wd, c), vcross(w, vcross(w, c))))
-
-
-@njit(**_jit)
-def com_acceleration(floats, i, w, wd, a, out, tmp):
-    """:func:`com_acc` on (3,) arrays, written into ``out`` (``tmp`` is unused, kept for callers)."""
-    acc = com_acc(floats, i, (w[0], w[1], w[2]), (wd[0], wd[1], wd[2]), (a[0], a[1], a[2]))
-    for r in range(3):
-        out[r] = acc[r]
 
 
 @njit(**_inl)
