@@ -243,7 +243,7 @@ def forward_sample(ints, floats, gravity, q, qd, tau, fext, fext_world, ws, cws,
     n = ints.shape[0]
     comp, axes, zero, mass = cws
     base_acc = (-gravity[0], -gravity[1], -gravity[2])
-    forward_pass(ints, floats, base_acc, q, qd, zero, ws, True)      # world poses for the mass matrix too
+    forward_pass(ints, floats, base_acc, q, qd, zero, ws, True, False)   # world poses for the mass matrix too
     backward_pass(ints, floats, q, qd, zero, fext, fext_world, ws, qdd)    # qdd <- b(q, qd, f_ext)
     for i in range(n):
         qdd[i] = tau[i] - qdd[i]

@@ -154,12 +154,13 @@ def parent_share(r, pk, fk, nk):
 
 
 @njit(**_inl)
-def forward_pass(ints, floats, base_acc, q, qd, qdd, ws, world=True):
+def forward_pass(ints, floats, base_acc, q, qd, qdd, ws, world=True, velocity=True):
     """Poses, angular velocity/acceleration and origin velocity/acceleration of every body.
 
     Fills ``ws``: rot[k] (parent <- child), rot_w[k] (world <- body), and in ``vecs`` the rows
     p, p_w, w, wd, v, a (body-frame vectors except p (parent frame) and p_w (world)).
-    ``world=False`` skips what inverse dynamics does not need: world poses and linear velocities.
+    ``world=False`` skips what inverse dynamics does not need: world poses and linear velocities;
+    ``velocity=False`` skips the linear velocities alone.
     """
     rot, rot_w, vecs = ws
     p, p_w, w, wd, v, a = vecs[0], vecs[1], vecs[2], vecs[3], vecs[4], vecs[5]
@@ -174,11 +175,11 @@ def forward_pass(ints, floats, base_acc, q, qd, qdd, ws, world=True):
         wk, wdk, ak = body_motion(floats, jtype, i, r, pk, qd[i], qdd[i], load(w, kp), load(wd, kp), load(a, kp))
         store_mat(rot, k, r)
         store(p, k, pk)
-        if world:
-            # world pose, and v_i = R^T (v_p + w_p x p) (+ u qd, prismatic)
+        if world:               # world pose
             rwp = load_mat(rot_w, kp)
             store_mat(rot_w, k, mm(rwp, r))
             store(p_w, k, vadd(load(p_w, kp), mv(rwp, pk)))
+        if world and velocity:  # v_i = R^T (v_p + w_p x p) (+ u qd, prismatic)
             vk = mtv(r, vadd(load(v, kp), vcross(load(w, kp), pk)))
             store(v, k, vk if jtype == 0 else vadd(vk, vscale(qd[i], axis_of(floats, i))))
         store(w, k, wk)
