@@ -130,6 +130,14 @@ def joint_loads(robot, q, qd, qdd, f_ext=None, frame="world", f_ext_frame="local
     For the planar arm in world coordinates the moment is (0, 0, tau_i), as in the lecture.
     """
     _check_frame(frame)
+    if f_ext is None:     # the common single call, kept lean (see nedyn.kernels.lean)
+        packed = robot.compiled.packed
+        n = packed.shape[0] - 1
+        tau, loads = np.empty(n), np.empty((n, 6))
+        lean = _k.LOADS_WORLD if frame == "world" else _k.LOADS_LOCAL
+        if lean.run(lambda status: _raise_bad_result([q[None], qd[None], qdd[None]], 0, ()),
+                    packed, q, qd, qdd, tau, loads):
+            return JointLoads(tau=tau, force=loads[:, :3], moment=loads[:, 3:], frame=frame)
     tau, loads = _run_rne(robot, q, qd, qdd, f_ext, f_ext_frame, frame)
     return JointLoads(tau=tau, force=loads[..., :3], moment=loads[..., 3:], frame=frame)
 

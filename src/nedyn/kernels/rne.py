@@ -303,6 +303,29 @@ def rne_tau(packed, q, qd, qdd, tau):
     return rne_sample(ints, floats, gravity, q, qd, qdd, none, 0, ws, tau, none, 0)
 
 
+@njit(**_inl)
+def _rne_loads(packed, q, qd, qdd, tau, loads, loads_world):
+    ints, floats, gravity = unpack(packed)
+    n = ints.shape[0]
+    if q.shape[0] != n or qd.shape[0] != n or qdd.shape[0] != n or tau.shape[0] != n \
+            or loads.shape[0] != n or loads.shape[1] != 6:
+        return BAD_SHAPE
+    ws = workspace(n)
+    return rne_sample(ints, floats, gravity, q, qd, qdd, ws[2][0, :0, :], 0, ws, tau, loads, loads_world)
+
+
+@njit(**_jit)
+def rne_loads_world(packed, q, qd, qdd, tau, loads):
+    """Lean single-sample torques and joint wrenches (n, 6) in world axes (no external wrench)."""
+    return _rne_loads(packed, q, qd, qdd, tau, loads, 2)
+
+
+@njit(**_jit)
+def rne_loads_local(packed, q, qd, qdd, tau, loads):
+    """Lean single-sample torques and joint wrenches (n, 6) in each joint's frame (no external wrench)."""
+    return _rne_loads(packed, q, qd, qdd, tau, loads, 0)
+
+
 @njit(**_jit)
 def chunks(count):
     """Split ``count`` samples into contiguous chunks (scratch is allocated once per chunk).
@@ -387,3 +410,5 @@ def kinematics_batch(ints, floats, q, qd, qdd, out):
 
 # Lean single-sample entry points: one signature each, type-checked by the dispatcher.
 RNE_TAU = Lean(rne_tau, (1, 1, 1, 1))
+LOADS_WORLD = Lean(rne_loads_world, (1, 1, 1, 1, 2))
+LOADS_LOCAL = Lean(rne_loads_local, (1, 1, 1, 1, 2))
