@@ -94,3 +94,9 @@ def test_singular_mass_matrix_is_a_model_error():
     # armature on that joint makes it well posed again
     fixed = robot.with_joint_params(armature=[0.0, 0.01])
     assert np.all(np.isfinite(nedyn.forward_dynamics(fixed, np.zeros(2), np.zeros(2), np.zeros(2))))
+
+
+def test_overflow_is_reported_not_returned():
+    arm = nedyn.planar_2r()
+    with pytest.raises(ValueError, match="forward dynamics overflowed to a non-finite acceleration"):
+        nedyn.forward_dynamics(arm, np.zeros(2), np.zeros(2), np.array([1e308, -1e308]))

@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .inputs import as_joint_array, broadcast_batch, raise_nonfinite, states_and_wrenches
+from .inputs import as_joint_array, broadcast_batch, raise_bad_result, states_and_wrenches
 from .kernels import rne as _k
 from .kernels import rne_lanes as _lanes
 
@@ -50,12 +50,7 @@ def _run_rne(robot, q, qd, qdd, f_ext, f_ext_frame, loads_frame):
 
 
 def _raise_bad_result(flat, sample, batch):
-    """A torque came out non-finite at ``sample``: name the non-finite input, or report overflow."""
-    for name, arr in zip(_STATE_NAMES, flat):
-        if not np.all(np.isfinite(arr[sample])):
-            raise_nonfinite(_STATE_NAMES.index(name) + 1, _STATE_NAMES, sample, batch)
-    where = f" at batch index {tuple(int(i) for i in np.unravel_index(sample, batch))}" if batch else ""
-    raise ValueError(f"inverse dynamics overflowed to a non-finite torque{where}: inputs too large for double precision")
+    raise_bad_result(_STATE_NAMES, flat, sample, batch, "inverse dynamics overflowed to a non-finite torque")
 
 
 def inverse_dynamics(robot, q, qd, qdd, f_ext=None, f_ext_frame="local"):

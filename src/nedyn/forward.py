@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from .dynamics import _check_frame
-from .inputs import states_and_wrenches
+from .inputs import raise_bad_result, states_and_wrenches
 from .kernels import crba as _kb
 from .terms import raise_state_error
 
@@ -73,10 +73,5 @@ def forward_dynamics(robot, q, qd, tau, f_ext=None, f_ext_frame="local"):
 def _raise(status, flat, sample, batch):
     """A failed sample: name the non-finite input behind a non-finite acceleration, or the singular matrix."""
     if status == _kb.BAD_RESULT:
-        for index, arr in enumerate(flat):
-            if not np.all(np.isfinite(arr[sample])):
-                raise_state_error(index + 1, _NAMES, sample, batch)
-        where = f" at batch index {tuple(int(i) for i in np.unravel_index(sample, batch))}" if batch else ""
-        raise ValueError(f"forward dynamics overflowed to a non-finite acceleration{where}: "
-                         "inputs too large for double precision")
+        raise_bad_result(_NAMES, flat, sample, batch, "forward dynamics overflowed to a non-finite acceleration")
     raise_state_error(status, _NAMES, sample, batch)

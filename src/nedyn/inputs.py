@@ -77,3 +77,16 @@ def states_and_wrenches(states, names, n, f_ext):
     batch, flat = broadcast_batch(arrays, names, trailing)
     fext = flat.pop() if f_ext is not None else np.zeros((0, n, 6))
     return batch, flat, fext
+
+
+def raise_bad_result(names, flat, sample, batch, what):
+    """A kernel's result came out non-finite at ``sample``: name the non-finite input, or report overflow.
+
+    ``flat`` holds the inputs in the order of ``names`` (each with samples along axis 0);
+    ``what`` names the result for the overflow message, e.g. "inverse dynamics ... torque".
+    """
+    for index, arr in enumerate(flat):
+        if not np.all(np.isfinite(arr[sample])):
+            raise_nonfinite(index + 1, names, sample, batch)
+    where = f" at batch index {tuple(int(i) for i in np.unravel_index(sample, batch))}" if batch else ""
+    raise ValueError(f"{what}{where}: inputs too large for double precision")
