@@ -3,6 +3,7 @@ batch, user threads may call kernels at once, and the thread count is a setting.
 
 import itertools
 import multiprocessing
+import pickle
 import threading
 
 import numpy as np
@@ -10,7 +11,7 @@ import pytest
 from conftest import urdf_path
 
 import nedyn
-from nedyn.kernels import runner
+from nedyn.kernels import rne_lanes, runner
 
 
 @pytest.fixture
@@ -54,20 +55,32 @@ def test_the_first_failing_sample_is_reported_in_order(ur5, rng, two_threads):
 
 def _child_torques(args):
     robot, q = args
-    return nedyn.inverse_dynamics(robot, q, q, q)
+    return nedyn.inverse_dynamics(robot, q, q, q), len(rne_lanes.tau_lanes_block.signatures)
 
 
 def test_a_forked_pool_works_after_a_parallel_batch(ur5, rng, two_threads):
     q = rng.uniform(-2, 2, (4000, ur5.n))
     expected = nedyn.inverse_dynamics(ur5, q, q, q)           # the parallel batch, in the parent
+    versions = len(rne_lanes.tau_lanes_block.signatures)
     context = multiprocessing.get_context("fork")
     with context.Pool(2) as pool:
         got = pool.map(_child_torques, [(ur5, q[:2000]), (ur5, q[2000:])], chunksize=1)
-    # The same answers, to the last few bits: in full test runs the children's torques have differed from the
-    # parent's by one unit in the last place (1e-15 relative) in about a quarter of the samples -- the kernels are
-    # compiled with floating-point reassociation allowed, so equal inputs need not give identical bits from two
-    # processes.  What this test guards is that a fork after a parallel batch computes at all and correctly.
-    np.testing.assert_allclose(np.concatenate(got), expected, rtol=1e-13, atol=1e-12)
+    # Bit for bit, because the children run the very machine code the parent ran (inherited by the fork).  They
+    # did not always: the robot reaches a child pickled, and its model array came back writable -- to numba
+    # another argument type -- so each child compiled, or loaded from the disk cache, a second version of the
+    # kernel.  A kernel loaded from numba's cache need not equal the same kernel compiled in the process to the
+    # last bit (fast-math; measured on the UR5: 6,208 of 24,000 torques 1 ulp apart), so the test failed when
+    # the cache held one version and not the other (full runs on a clean clone), never alone.  Different chunk
+    # boundaries or thread counts change nothing: every chunk runs the same eight-lane code for every sample.
+    assert [count for _, count in got] == [versions, versions]      # no second version of the kernel in a child
+    np.testing.assert_array_equal(np.concatenate([tau for tau, _ in got]), expected)
+
+
+def test_a_pickled_robot_keeps_its_read_only_model(ur5):
+    assert not ur5.compiled.array.flags.writeable
+    copy = pickle.loads(pickle.dumps(ur5, protocol=4))         # the model travels with the robot once built
+    assert "compiled" in vars(copy) and not copy.compiled.array.flags.writeable
+    np.testing.assert_array_equal(copy.compiled.array, ur5.compiled.array)
 
 
 def test_threads_calling_at_once_get_the_serial_results(ur5, rng, two_threads):

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -34,6 +34,14 @@ class CompiledModel:
 
     def __init__(self, array: NDArray[np.float64]) -> None:
         self.array = array
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        # Unpickled (a robot sent to a forked pool or a Dask worker after its first use), the array comes back
+        # writable.  Read-only again, as built: a writable array is another type to numba, so every kernel would
+        # compile (or load from the disk cache) a second version in that process -- seconds of work, and code
+        # that need not agree with the first in the last bit (see tests/kernels/test_runner.py).
+        state["array"].setflags(write=False)
+        self.__dict__.update(state)
 
     @property
     def n(self) -> int:
