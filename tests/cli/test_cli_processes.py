@@ -14,9 +14,28 @@ from nedyn.cli.staging import PREFIX, staged
 RUN = ["simulate", "2r", "--duration", "3", "--q0", "0.5,0"]
 
 
+# The child runs the command with one change: the GIF writer, after its first frame, announces that it got
+# there (the file MARK) and then waits for the test's signal.  The signal so always arrives while the GIF is
+# being written -- the run's frame folder and staging folder exist, nothing is in place yet -- instead of
+# racing a run that may have finished by the time it is sent.
+CHILD = """
+import os, sys, time
+from matplotlib import animation
+grab = animation.PillowWriter.grab_frame
+def grab_then_wait(self, **kw):
+    grab(self, **kw)
+    open(os.environ["MARK"], "w").close()
+    while True:
+        time.sleep(0.01)               # the signal's handler raises here
+animation.PillowWriter.grab_frame = grab_then_wait
+from nedyn.cli import main
+sys.exit(main(sys.argv[1:]))
+"""
+
+
 def _start(out, tmpdir):
-    env = dict(os.environ, TMPDIR=str(tmpdir))
-    return subprocess.Popen([sys.executable, "-m", "nedyn", *RUN, "--out", str(out)], env=env,
+    env = dict(os.environ, TMPDIR=str(tmpdir), MARK=str(tmpdir.parent / "mark"))
+    return subprocess.Popen([sys.executable, "-c", CHILD, *RUN, "--out", str(out)], env=env,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
 
@@ -29,10 +48,12 @@ def _hidden(root):
 
 
 def _wait_for_animation(proc, root, timeout=120):
-    """Block until the run is writing its GIF (its frame folder exists), then return."""
+    """Block until the run is writing its GIF (its first frame grabbed, MARK written), then return."""
+    mark = root.parent / "mark"
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
-        if any(os.path.basename(p).startswith(".nedyn-anim-") for p in _hidden(root)):
+        if mark.exists():
+            assert any(os.path.basename(p).startswith(".nedyn-anim-") for p in _hidden(root))
             return
         if proc.poll() is not None:
             pytest.fail(f"the run ended before writing its animation: {proc.communicate()}")
