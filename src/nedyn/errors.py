@@ -24,3 +24,13 @@ class DataFileError(ValueError):
 
 class OutputExistsError(FileExistsError):
     """An output file exists and ``force`` was not given."""
+
+
+def excerpt(text: str, limit: int = 60) -> str:
+    """``repr(text)``, or for a longer text its first ``limit`` characters quoted and how long it is.
+
+    Messages quote what they refuse, but never a whole file: a 4 MB line read by mistake (``@/etc/passwd``,
+    a binary file) becomes ``'root:x:0:0:...' (4,194,304 characters)``, still one short line."""
+    if len(text) <= limit:
+        return repr(text)
+    return f"{text[:limit]!r}... ({len(text):,} characters)"
