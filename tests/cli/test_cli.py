@@ -88,6 +88,11 @@ def test_loads_accepts_joint_named_columns(tmp_path):
     ("t,q1,q2,qd1,qd2,qdd1,qdd2\n", r"t.csv:2:1: the table has a header but no data rows"),
     ("t,q1,q1,qd1,qd2,qdd1,qdd2\n0,0,0,0,0,0,0\n", r"t.csv:1:3: column 'q1' appears twice"),
     ("t,q1,q2,qd1,qd2,qdd1,qdd2\n0,0,nan,0,0,0,0\n", r"t.csv:2:3: column 'q2': value is not finite"),
+    # stamps that go back, with the rates given (nothing to estimate, so nothing else would look at t)
+    ("t,q1,q2,qd1,qd2,qdd1,qdd2\n" + "".join(f"{t},0,0,0,0,0,0\n" for t in (0, 0.1, 0.2, 0.3, 0.4, 0.1, 0.6)),
+     r"t.csv:7:1: column 't': time stamp 0.1 does not follow 0.4 \(stamps must increase\)$"),
+    ("t,q1,q2,qd1,qd2,qdd1,qdd2\n0,0,0,0,0,0,0\n0,0,0,0,0,0,0\n",
+     r"t.csv:3:1: column 't': time stamp 0 does not follow 0 \(stamps must increase\)$"),
 ])
 def test_bad_trajectory_files_exit_2_with_one_line(tmp_path, capsys, content, message):
     traj = _write(tmp_path / "t.csv", content)

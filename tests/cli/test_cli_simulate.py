@@ -40,6 +40,31 @@ def test_simulate_with_a_torque_file_holding_the_arm(tmp_path):
     np.testing.assert_allclose(data[:, 1:3], np.broadcast_to(q0, (len(data), 2)), atol=1e-9)   # held still
 
 
+def test_a_run_longer_than_the_torque_file_says_it_holds_the_last_torques(tmp_path, capsys):
+    path = tmp_path / "tau.csv"
+    path.write_text("t,tau1,tau2\n0,1,0\n0.5,2,0\n")
+    args = ["simulate", "2r", "--q0", "0,0", "--torque", str(path), "--no-animation"]
+    assert main(args + ["--duration", "0.5", "--out", str(tmp_path / "a")]) == 0
+    assert "warning" not in capsys.readouterr().err
+    assert main(args + ["--duration", "1.5", "--out", str(tmp_path / "b")]) == 0
+    err = capsys.readouterr().err
+    assert err == (f"nedyn: warning: --torque {path}: holding its last torques from t=0.5 s to the end of the run "
+                   "(1.5 s)\n"), err
+    path.write_text("t,tau1,tau2\n0.2,1,0\n0.5,2,0\n")
+    assert main(args + ["--duration", "0.5", "--out", str(tmp_path / "c")]) == 0
+    assert "holding its first torques until t=0.2 s\n" in capsys.readouterr().err
+
+
+def test_a_torque_file_whose_stamps_go_back_is_refused_naming_the_line(tmp_path, capsys):
+    path = tmp_path / "tau.csv"
+    path.write_text("t,tau1,tau2\n0,1,0\n0.5,2,0\n0.25,2,0\n")
+    out = tmp_path / "a"
+    assert main(["simulate", "2r", "--q0", "0,0", "--torque", str(path), "--duration", "0.5", "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err == (f"nedyn: error: {path}:4:1: column 't': time stamp 0.25 does not follow 0.5 (stamps must "
+                   "increase)\n") and not out.exists()
+
+
 def test_control_prints_peak_error_and_payload_makes_it_worse(tmp_path, capsys):
     args = ["control", "2r", "--to", "0.8,-0.4", "--duration", "1", "--hold", "0.2", "--no-animation"]
     assert main(args + ["--out", str(tmp_path / "a")]) == 0

@@ -132,10 +132,10 @@ def read_motion(path, robot, degrees=False, smoothing=0.1):
     ``t`` column of evenly spaced time stamps.  ``degrees``: revolute columns in deg, deg/s, deg/s^2.
     """
     from nedyn.logs.columns import joint_columns
-    from nedyn.logs.tables import read_csv
+    from nedyn.logs.tables import check_increasing, read_table
 
-    header, data = read_csv(path)
-    t = data[:, header.index("t")] if "t" in header else None
+    header, data, lines = read_table(path)
+    t = check_increasing(path, data[:, header.index("t")], lines, header.index("t"), "t") if "t" in header else None
     (q,) = joint_columns(path, header, data, robot, ("q",))
     rates = [joint_columns(path, header, data, robot, (p,))[0] if has_joint_columns(header, robot, p) else None
              for p in ("qd", "qdd")]

@@ -26,7 +26,7 @@ from nedyn.cli.common import (
 from nedyn.cli.staging import staged
 from nedyn.io import check_writable, save_figure
 from nedyn.logs.columns import joint_columns
-from nedyn.logs.tables import read_csv
+from nedyn.logs.tables import check_increasing, read_table
 from nedyn.model.specs import load_robot, parse_payload
 
 
@@ -69,7 +69,8 @@ def register(sub):
                    help="initial joint positions, e.g. 0.5,0 (rad, m; degrees with --degrees)")
     p.add_argument("--qd0", nargs="+", default=None, metavar="QD",
                    help="initial joint velocities (rad/s, m/s; deg/s with --degrees; default: rest)")
-    p.add_argument("--torque", metavar="FILE.csv", help="joint torques over time (t, tau1..taun), interpolated")
+    p.add_argument("--torque", metavar="FILE.csv", help="joint torques over time (t, tau1..taun), interpolated; "
+                   "outside the file's time span its end values are held (with a warning)")
     p.add_argument("--payload", default=None, metavar="SPEC", help=PAYLOAD_HELP)
     p.set_defaults(func=run_simulate)
 
@@ -139,15 +140,23 @@ def _shown(robot, values, degrees, rate=""):
     return "[" + ", ".join(f"{v / k:.4g} {u}" for v, k, u in zip(values, scale, units, strict=True)) + "]"
 
 
-def _torque_file(path, robot):
+def _torque_file(path, robot, duration):
+    """The torque function of a file (t, tau1..taun); a warning when the run goes past the file's last stamp
+    (or starts before its first), where the end values are held."""
     from nedyn.simulation import torque_profile
 
-    header, data = read_csv(path)
+    header, data, lines = read_table(path)
     if "t" not in header:
         raise CLIError(f"{path}:1: missing column 't' (time, s)")
     (tau,) = joint_columns(path, header, data, robot, prefixes=("tau",))
+    t = check_increasing(path, data[:, header.index("t")], lines, header.index("t"), "t")
+    held = [f"its first torques until t={t[0]:.6g} s"] if t[0] > 0 else []
+    if duration > t[-1]:
+        held.append(f"its last torques from t={t[-1]:.6g} s to the end of the run ({duration:.6g} s)")
+    if held:
+        print(f"nedyn: warning: --torque {path}: holding {' and '.join(held)}", file=sys.stderr)
     try:
-        return torque_profile(data[:, header.index("t")], tau)
+        return torque_profile(t, tau)
     except ValueError as exc:
         raise CLIError(f"{path}: {exc}") from None
 
@@ -161,7 +170,7 @@ def run_simulate(args):
     scale = angle_scale(robot, args.degrees)
     q0 = parse_vector(args.q0, "--q0", robot.n) * scale
     qd0 = parse_vector(args.qd0, "--qd0", robot.n) * scale if args.qd0 else None
-    torque = _torque_file(args.torque, robot) if args.torque else None
+    torque = _torque_file(args.torque, robot, args.duration) if args.torque else None
     # a passive run has zero torques: its energy is the picture worth drawing
     names = ("simulation.csv", "motion.png", "torques.png" if torque else "energy.png", "animation.gif")
     paths = _outputs(args.out, names, args.force, not args.no_animation)

@@ -33,7 +33,7 @@ from numpy.typing import ArrayLike
 from nedyn.errors import DataFileError
 from nedyn.logs.columns import table_columns
 from nedyn.logs.log import QUANTITIES, Log
-from nedyn.logs.tables import read_table
+from nedyn.logs.tables import check_increasing, read_table
 from nedyn.renamed import refuses
 
 if TYPE_CHECKING:
@@ -151,7 +151,7 @@ def _read_table_log(path, fmt, columns, robot, sort):
         raise DataFileError(f"{path}:1: qdd columns without qd columns; give both, or qd alone, or neither")
     t = data[:, tcol]
     if not sort:
-        _check_increasing(path, t, lines, tcol, header[tcol])
+        check_increasing(path, t, lines, tcol, header[tcol], "; resample=RATE / --resample RATE sorts and resamples")
     named = ", ".join(f"{k} '{v}'" for k, v in spec.items() if k != "t" and isinstance(v, str))
     note = f"read {path} ({fmt}; time column '{header[tcol]}'" + (f", {named}" if named else "") + ")"
     return Log(t=t, joint_names=None if names is None else tuple(names), source=str(path), notes=(note,), **picked)
@@ -185,12 +185,3 @@ def _time_column(path, header, name):
     raise DataFileError(f"{path}:1: missing column '{candidates[0]}' (time stamps in s"
                         + ("" if name is not None else "; or name it with columns={'t': NAME}, --columns t=NAME")
                         + ")")
-
-
-def _check_increasing(path, t, lines, col, name):
-    bad = np.flatnonzero(np.diff(t) <= 0)
-    if bad.size:
-        k = int(bad[0])
-        raise DataFileError(f"{path}:{lines[k + 1]}:{col + 1}: column '{name}': time stamp {t[k + 1]:.9g} does not "
-                            f"follow {t[k]:.9g} (stamps must increase; resample=RATE / --resample RATE sorts "
-                            "and resamples)")

@@ -264,6 +264,17 @@ def _plain_rows(fh, allowed):
         newlines += chunk.count(b"\n")
 
 
+def check_increasing(path: object, t: np.ndarray, lines: np.ndarray, col: int, name: str, hint: str = "") -> np.ndarray:
+    """``t``, the table's column ``col`` named ``name``, if its stamps increase strictly; else the DataFileError
+    naming file, line and column of the first stamp that does not follow the one before (``hint``: what to do)."""
+    bad = np.flatnonzero(~(np.diff(t) > 0))
+    if bad.size:
+        k = int(bad[0])
+        raise DataFileError(f"{path}:{lines[k + 1]}:{col + 1}: column '{name}': time stamp {t[k + 1]:.9g} does not "
+                            f"follow {t[k]:.9g} (stamps must increase{hint})")
+    return t
+
+
 def read_csv(path: str | os.PathLike[str], delimiter: str | None = None) -> tuple[list[str], np.ndarray]:
     """Read a numeric CSV (or TSV, semicolon- or whitespace-separated table) with a header row.
 
