@@ -2,7 +2,10 @@
 
 Every writer goes through :func:`atomic_write`: the content is written to a temporary file
 in the destination folder and renamed over the target only when complete, so a failure
-never leaves half a file; an existing file is replaced only with ``force=True``.
+never leaves half a file; an existing file is replaced only with ``force=True``.  Outputs go to
+regular files or new paths: a character device (``/dev/null``, ``/dev/full``) is written through,
+never replaced by a file (which a rename would do, for root); a FIFO, socket or block device is
+refused.
 """
 
 from __future__ import annotations
@@ -10,6 +13,7 @@ from __future__ import annotations
 import csv
 import io
 import os
+import stat
 import tempfile
 from collections.abc import Iterable, Mapping, Sequence
 from typing import TYPE_CHECKING, Any
@@ -34,8 +38,35 @@ def current_umask() -> int:
     return mask
 
 
+_REFUSED = ((stat.S_ISFIFO, "a FIFO"), (stat.S_ISSOCK, "a socket"), (stat.S_ISBLK, "a block device"))
+
+
+def _mode(path: StrPath) -> int | None:
+    try:
+        return os.stat(path).st_mode
+    except OSError:
+        return None
+
+
+def is_device(path: StrPath) -> bool:
+    """True when ``path`` is a character device (``/dev/null``, a terminal): outputs are written through it."""
+    mode = _mode(path)
+    return mode is not None and stat.S_ISCHR(mode)
+
+
 def check_writable(paths: Iterable[StrPath], force: bool = False) -> None:
-    """Raise OutputExistsError if any of ``paths`` exists and ``force`` is false (checked before writing anything)."""
+    """Check output paths before writing anything.
+
+    ValueError if one is a FIFO, socket or block device (an output never goes into or over one);
+    OutputExistsError if one exists and ``force`` is false (a character device counts as existing:
+    with ``force`` it is written through)."""
+    paths = list(paths)
+    for path in paths:
+        mode = _mode(path)
+        for test, what in _REFUSED:
+            if mode is not None and test(mode):
+                raise ValueError(f"{path}: is {what}; outputs go to regular files or new paths (or through a "
+                                 "character device such as /dev/null), never into or over " + what)
     if force:
         return
     existing = [p for p in paths if os.path.exists(p)]
@@ -45,8 +76,11 @@ def check_writable(paths: Iterable[StrPath], force: bool = False) -> None:
 
 
 def atomic_write(path: StrPath, data: str | bytes, force: bool = False) -> None:
-    """Write ``data`` (str or bytes) to ``path`` whole or not at all."""
+    """Write ``data`` (str or bytes) to ``path`` whole or not at all (through it, when it is a character device)."""
     check_writable([path], force)
+    if is_device(path):
+        _write_through(path, data if isinstance(data, bytes) else data.encode("utf-8"))
+        return
     folder = os.path.dirname(os.path.abspath(path))
     os.makedirs(folder, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=folder, prefix=".nedyn-", suffix=".tmp")
@@ -63,6 +97,24 @@ def atomic_write(path: StrPath, data: str | bytes, force: bool = False) -> None:
         if os.path.exists(tmp):
             os.unlink(tmp)
         raise
+
+
+def _write_through(path: StrPath, data: bytes) -> None:
+    try:
+        with open(path, "wb") as fh:
+            fh.write(data)
+    except OSError as exc:
+        raise OSError(f"{path}: cannot write ({exc.strerror or exc})") from None
+
+
+def move_into_place(src: StrPath, dst: StrPath) -> None:
+    """Rename the finished file ``src`` over ``dst``; write it through ``dst`` if that is a character device."""
+    if is_device(dst):
+        with open(src, "rb") as fh:
+            _write_through(dst, fh.read())
+        os.unlink(src)
+    else:
+        os.replace(src, dst)
 
 
 def csv_text(header: Sequence[str], rows: ArrayLike, fmt: str = "%.10g") -> str:

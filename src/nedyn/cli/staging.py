@@ -17,7 +17,7 @@ import re
 import shutil
 import tempfile
 
-from nedyn.io import check_writable, current_umask
+from nedyn.io import check_writable, current_umask, move_into_place
 
 PREFIX = ".nedyn-stage-"
 _STALE = re.compile(re.escape(PREFIX) + r"(\d+)-")
@@ -76,4 +76,4 @@ def _move_into_place(stage, out_dir, fresh, force):
     names = sorted(os.listdir(stage))
     check_writable([os.path.join(out_dir, name) for name in names], force)
     for name in names:
-        os.replace(os.path.join(stage, name), os.path.join(out_dir, name))
+        move_into_place(os.path.join(stage, name), os.path.join(out_dir, name))
