@@ -1,6 +1,7 @@
 """nedyn size, envelope and loads --payload: outputs that parse, exit 0/1/2, one-line errors, no overwrite."""
 
 import csv
+import os
 import socket
 
 import numpy as np
@@ -93,6 +94,29 @@ def test_size_bad_input_is_one_line_and_writes_nothing(tmp_path, capsys, case, n
     assert main(argv) == 2
     one_line_error(capsys, *needles)
     assert not out.exists()
+
+
+@pytest.mark.parametrize("existing", [False, True])
+def test_size_and_envelope_write_their_files_together_or_none(tmp_path, capsys, monkeypatch, existing):
+    """A step failing after the first file is written (here the last figure; in the field an overflow in a
+    plot) leaves nothing: the outputs are staged like every other command's."""
+    import nedyn.design.envelope
+    import nedyn.plotting.design
+
+    def fail(*args, **kwargs):
+        raise ValueError("failed half way")
+
+    out = tmp_path / "out"
+    if existing:
+        out.mkdir()
+    monkeypatch.setattr(nedyn.plotting.design, "plot_bearing_loads", fail)
+    assert main(["size", "2r", "--trajectory", write_cycle(tmp_path / "c.csv"), "--out", str(out)]) == 2
+    one_line_error(capsys, "failed half way")
+    monkeypatch.setattr(nedyn.design.envelope.LoadEnvelope, "report", fail)
+    assert main(["envelope", "2r", "--samples", "2e3", "--qdd-max", "3", "--qd-max", "1", "--out", str(out)]) == 2
+    one_line_error(capsys, "failed half way")
+    assert sorted(os.listdir(tmp_path)) == (["c.csv", "out"] if existing else ["c.csv"])
+    assert not existing or os.listdir(out) == []
 
 
 def test_envelope_writes_parsable_outputs(tmp_path, capsys):

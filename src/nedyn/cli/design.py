@@ -12,6 +12,7 @@ import os
 import numpy as np
 
 from nedyn.cli.common import CLIError, parse_vector, read_motion
+from nedyn.cli.staging import staged
 from nedyn.errors import DataFileError
 from nedyn.io import atomic_write, check_writable, save_figure
 from nedyn.model.specs import load_robot, parse_payload
@@ -94,7 +95,6 @@ def _read_cycle(path, robot, smoothing):
 def run_size(args):
     from nedyn.design import duty_cycle
     from nedyn.design.ratings import parse_ratings
-    from nedyn.plotting.design import plot_bearing_loads, plot_torque_speed
 
     robot, offset, paths = _prepare(args, SIZE_OUTPUTS)
     if args.ratings:
@@ -106,19 +106,27 @@ def run_size(args):
         raise CLIError(f"{args.trajectory}: {exc}") from None
     check = duty.check(args.ratings) if args.ratings else None
     report = duty.report() + ("\n" + check.report() if check else "\nNo ratings given (--ratings): nothing checked.\n")
-    atomic_write(paths["report.md"], report, args.force)
-    duty.to_csv(paths["duty.csv"], force=args.force)
-    from nedyn.plotting.core import pyplot
-
-    for plot, name in ((plot_torque_speed, "torque_speed.png"), (plot_bearing_loads, "bearing_loads.png")):
-        figure = plot(duty, check)
-        save_figure(figure, paths[name], args.force)
-        pyplot().close(figure)
+    with staged(args.out, args.force) as stage:      # the four files appear together, or none of them
+        _write_size(stage, duty, check, report)
     verdict = "no ratings given" if check is None else ("every given rating holds" if check.passed else "FAILED: " + (
         "; ".join(f"{joint} {name} at {u:.3g}x" for joint, name, u in check.failures())))
     print(f"nedyn size: {robot.name}, {t.size} samples over {t[-1] - t[0]:.4g} s: {verdict}")
     print(f"wrote {', '.join(sorted(paths.values()))}")
     return 0 if check is None or check.passed else 1
+
+
+def _write_size(stage, duty, check, report):
+    from nedyn.plotting.core import pyplot
+    from nedyn.plotting.design import plot_bearing_loads, plot_torque_speed
+
+    atomic_write(os.path.join(stage, "report.md"), report)
+    duty.to_csv(os.path.join(stage, "duty.csv"))
+    for plot, name in ((plot_torque_speed, "torque_speed.png"), (plot_bearing_loads, "bearing_loads.png")):
+        figure = plot(duty, check)
+        try:
+            save_figure(figure, os.path.join(stage, name))
+        finally:
+            pyplot().close(figure)
 
 
 def _q_range(tokens, n):
@@ -165,9 +173,10 @@ def run_envelope(args):
             cluster.close()
     from nedyn.design.tables import write_table_csv
 
-    env.to_csv(paths["envelope.csv"], force=args.force)
-    write_table_csv(paths["worst_states.csv"], env.worst_states_columns(), args.force)
-    atomic_write(paths["envelope.md"], env.report(), args.force)
+    with staged(args.out, args.force) as stage:      # the three files appear together, or none of them
+        env.to_csv(os.path.join(stage, "envelope.csv"))
+        write_table_csv(os.path.join(stage, "worst_states.csv"), env.worst_states_columns())
+        atomic_write(os.path.join(stage, "envelope.md"), env.report())
     print(f"nedyn envelope: {robot.name}, {env.samples} states" + (f" on {args.scheduler}" if args.scheduler else "")
           + (f" on {args.workers} local workers" if args.workers else ""))
     for j, joint in enumerate(robot.joint_names):
