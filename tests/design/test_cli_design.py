@@ -166,6 +166,85 @@ def test_envelope_unreachable_scheduler_times_out(tmp_path, capsys):
     assert not out.exists()
 
 
+@pytest.fixture
+def fake_scheduler():
+    """start(reply) -> address of a server that accepts connections and sends them ``reply`` (b"": nothing)."""
+    import threading
+
+    servers, held = [], []
+
+    def start(reply):
+        server = socket.socket()
+        server.bind(("127.0.0.1", 0))
+        server.listen(8)
+        servers.append(server)
+
+        def serve():
+            while True:
+                try:
+                    conn, _ = server.accept()
+                except OSError:           # closed at the end of the test
+                    return
+                held.append(conn)         # kept open: a silent server never replies nor hangs up
+                if reply:
+                    conn.sendall(reply)
+
+        threading.Thread(target=serve, daemon=True).start()
+        return f"tcp://127.0.0.1:{server.getsockname()[1]}"
+
+    yield start
+    for sock in servers + held:
+        sock.close()
+
+
+ENVELOPE = ["envelope", "2r", "--qdd-max", "1", "--qd-max", "1", "--samples", "1e3"]
+
+
+@pytest.mark.parametrize("reply, needle", [
+    (b"", "no Dask scheduler answered within 1 s"),                                # accepts, never replies
+    (b"HTTP/1.1 400 Bad Request\r\nContent-Length: 0\r\n\r\n" * 4, "something answered, but not as a Dask "
+     "scheduler does ("),                                                           # a web server: a 3 EiB frame
+    (b"\x01\x00\x00\x00\x00\x00\x00\x00\xff\xff\xff", "something answered, but not as a Dask scheduler does "
+     "(error: unpack_from requires"),                                               # a bad frame header
+])
+def test_a_server_that_is_no_scheduler_is_one_line_within_the_timeout(tmp_path, capsys, fake_scheduler, reply,
+                                                                      needle):
+    pytest.importorskip("distributed")
+    address = fake_scheduler(reply)
+    out = tmp_path / "e"
+    assert main(ENVELOPE + ["--scheduler", address, "--timeout", "1", "--out", str(out)]) == 2
+    one_line_error(capsys, f"--scheduler {address}: {needle}")
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("address", ["foo://bar:1", "127.0.0.1", "tcp://127.0.0.1:99999", "tcp://:8786", "a b:1"])
+def test_a_malformed_scheduler_address_is_named_at_once(tmp_path, capsys, address):
+    assert main(ENVELOPE + ["--scheduler", address, "--out", str(tmp_path / "e")]) == 2
+    one_line_error(capsys, f"--scheduler '{address}': not a scheduler address; expected tcp://HOST:PORT")
+
+
+def test_more_workers_than_fit_are_refused_naming_the_most_that_do(tmp_path, capsys, monkeypatch):
+    from nedyn.design import scaleout
+
+    cpus = len(os.sched_getaffinity(0))
+    assert main(ENVELOPE + ["--workers", "100000", "--out", str(tmp_path / "e")]) == 2
+    one_line_error(capsys, "--workers: 100000 local workers do not fit here: at most ", f"({cpus} CPUs this process")
+    monkeypatch.setattr(scaleout, "available_memory", lambda: 0.45e9)
+    assert main(ENVELOPE + ["--workers", "2", "--out", str(tmp_path / "e")]) == 2
+    one_line_error(capsys, "at most 1 (", "0.45 GB of memory available at about 300 MB a worker)")
+    monkeypatch.setattr(scaleout, "available_memory", lambda: 0.1e9)
+    assert main(ENVELOPE + ["--workers", "1", "--out", str(tmp_path / "e")]) == 2
+    one_line_error(capsys, "--workers: 1 local workers do not fit here: not even one fits")
+    assert not (tmp_path / "e").exists()
+
+
+def test_an_absurd_sample_count_is_refused_before_any_work(tmp_path, capsys):
+    assert main(ENVELOPE[:-2] + ["--samples", "1e15", "--out", str(tmp_path / "e")]) == 2
+    one_line_error(capsys, "--samples: 1e+15 states are more than the 1e+11 an envelope samples")
+    with pytest.raises(ValueError, match=r"^samples: 1e\+15 states are more than"):
+        nedyn.load_envelope(nedyn.planar_2r(), samples=10**15, qd_max=1, qdd_max=1)
+
+
 def test_loads_with_a_payload_writes_q_beside_the_loads(tmp_path):
     cycle = tmp_path / "t.csv"
     cycle.write_text("t,q1,q2,qd1,qd2,qdd1,qdd2\n0,0.3,-0.2,1,2,0.5,-1\n")

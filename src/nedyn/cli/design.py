@@ -8,12 +8,14 @@ from __future__ import annotations
 
 import logging
 import os
+import re
+import threading
 
 import numpy as np
 
 from nedyn.cli.common import CLIError, parse_vector, read_motion
 from nedyn.cli.staging import staged
-from nedyn.errors import DataFileError
+from nedyn.errors import DataFileError, excerpt
 from nedyn.io import atomic_write, check_writable, save_figure
 from nedyn.model.specs import load_robot, parse_payload
 
@@ -49,7 +51,7 @@ def register(sub):
                                    "the worst torque, axial and radial force and tilting moment of every joint, "
                                    "refine them, and write envelope.csv, envelope.md and worst_states.csv into --out.")
     _robot(p)
-    p.add_argument("--samples", default="1e6", metavar="N", help="number of sampled states (default 1e6)")
+    p.add_argument("--samples", default="1e6", metavar="N", help="number of sampled states (default 1e6, at most 1e11)")
     p.add_argument("--qdd-max", nargs="+", default=None, metavar="A",
                    help="|qdd| bound, rad/s^2 (one, or per joint); required")
     p.add_argument("--qd-max", nargs="+", default=None, metavar="V",
@@ -59,7 +61,7 @@ def register(sub):
     p.add_argument("--seed", type=int, default=0, help="seed of the quasi-random samples (default 0)")
     where = p.add_mutually_exclusive_group()
     where.add_argument("--scheduler", default=None, metavar="ADDRESS", help="run on this Dask scheduler")
-    where.add_argument("--workers", type=int, default=None, metavar="N", help="run on N local Dask worker processes")
+    where.add_argument("--workers", type=int, default=None, metavar="N", help="run on N local Dask worker processes (at most one per CPU, about 300 MB of memory each)")
     p.add_argument("--timeout", type=float, default=10.0, metavar="SECONDS",
                    help="how long to wait for the scheduler to answer (default 10)")
     p.set_defaults(func=run_envelope)
@@ -137,11 +139,26 @@ def _q_range(tokens, n):
 
 
 def _samples(text):
+    from nedyn.design.envelope import sample_count
+
     try:
-        value = float(text)
-    except ValueError:
-        raise CLIError(f"--samples: expected a number such as 1e6, got {text!r}") from None
-    return value
+        return sample_count(float(text), "--samples")
+    except ValueError as exc:
+        if "--samples" in str(exc):
+            raise CLIError(str(exc)) from None
+        raise CLIError(f"--samples: expected a number such as 1e6, got {excerpt(text)}") from None
+
+
+def _check_workers(workers):
+    """--workers: at least 1, and no more than the CPUs and the memory here hold (a LocalCluster of them)."""
+    from nedyn.design.scaleout import largest_local_cluster
+
+    if workers < 1:
+        raise CLIError(f"--workers: expected at least 1, got {workers}")
+    fit, why = largest_local_cluster()
+    if workers > fit:
+        most = f"at most {fit}" if fit else "not even one fits"
+        raise CLIError(f"--workers: {workers} local workers do not fit here: {most} ({why})")
 
 
 def run_envelope(args):
@@ -160,8 +177,10 @@ def run_envelope(args):
         name, _, rest = str(exc).partition(":")
         raise CLIError(f"--{name.replace('_', '-')}:{rest}") from None
     samples = _samples(args.samples)
-    if args.workers is not None and args.workers < 1:
-        raise CLIError(f"--workers: expected at least 1, got {args.workers}")
+    if args.workers is not None:
+        _check_workers(args.workers)
+    if args.scheduler is not None:
+        _check_address(args.scheduler)
     client, cluster = _connect(args)
     try:
         env = load_envelope(robot, samples=samples, qd_max=qd, qdd_max=qdd, q_range=q_range, offset=offset,
@@ -201,11 +220,7 @@ def _connect(args):
     quiet.setLevel(logging.CRITICAL)         # the one-line error below says it all
     try:
         if args.scheduler is not None:
-            try:
-                return distributed.Client(args.scheduler, timeout=args.timeout), None
-            except (OSError, ValueError, TypeError) as exc:
-                raise CLIError(f"--scheduler {args.scheduler}: no Dask scheduler answered within "
-                               f"{args.timeout:g} s ({type(exc).__name__})") from None
+            return _client(distributed, args.scheduler, args.timeout), None
         threads = max(1, (os.cpu_count() or 1) // args.workers)
         cluster = distributed.LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True,
                                            host="127.0.0.1", dashboard_address=None,
@@ -213,3 +228,43 @@ def _connect(args):
         return distributed.Client(cluster), cluster
     finally:
         quiet.setLevel(level)
+
+
+# tcp://HOST:PORT (the scheme may be left out: tcp), HOST a name, an IPv4 address or an [IPv6] one
+_ADDRESS = re.compile(r"(?:(?:tcp|tls|ws|wss|ucx)://)?(?:\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9_.-]+):(\d{1,5})")
+
+
+def _check_address(address):
+    """CLIError at once for text that is no scheduler address (rather than a wait and "no scheduler answered")."""
+    match = _ADDRESS.fullmatch(address)
+    if match is None or not 0 < int(match.group(1)) < 65536:
+        raise CLIError(f"--scheduler {excerpt(address)}: not a scheduler address; expected tcp://HOST:PORT "
+                       "(tls://, ws://, wss:// or ucx:// likewise; without a scheme, tcp)")
+
+
+def _client(distributed, address, timeout):
+    """A distributed.Client of the scheduler at ``address``, or a CLIError within ``timeout`` s, whatever answers.
+
+    distributed waits without end on a server that accepts and never replies, and fails with any exception
+    on one that replies with something else (an HTTP server: a MemoryError for a 3 EiB frame; a bad frame
+    header: struct.error); the client is made in a thread that is abandoned when it does not finish."""
+    box = {}
+
+    def connect():
+        try:
+            box["client"] = distributed.Client(address, timeout=timeout)
+        except BaseException as exc:       # reported below, in the command's thread
+            box["error"] = exc
+
+    thread = threading.Thread(target=connect, name="nedyn-connect", daemon=True)
+    thread.start()
+    thread.join(timeout + 1.0)             # distributed's own timeout, then a second for its error to arrive
+    if "client" in box:
+        return box["client"]
+    exc = box.get("error")
+    if exc is None or isinstance(exc, OSError):     # refused, timed out, closed: nothing answered
+        raise CLIError(f"--scheduler {address}: no Dask scheduler answered within {timeout:g} s"
+                       + (f" ({type(exc).__name__})" if exc is not None else ""))
+    detail = (str(exc).splitlines() or [""])[0]
+    raise CLIError(f"--scheduler {address}: something answered, but not as a Dask scheduler does "
+                   f"({type(exc).__name__}: {detail[:80]}{'...' if len(detail) > 80 else ''})")

@@ -36,6 +36,7 @@ if TYPE_CHECKING:
 
 CHUNK_SIZE = 2 ** 16     # the largest chunk: 65,536 states of a 6-joint arm take about 60 MB on the way
 STARTS = 4               # local searches per worst value: from the best sample of each of the best chunks
+MAX_SAMPLES = 10 ** 11   # states: most of a day on two cores (2.5 M states/s); more is a typo (1e15 for 1e5)
 
 
 @dataclass(frozen=True, eq=False)
@@ -207,12 +208,16 @@ def _with_payload(robot, payload):
     return robot.with_payload(*payload)
 
 
-def _sample_count(samples: float) -> int:
+def sample_count(samples: float, name: str = "samples") -> int:
+    """``samples`` as a whole number from 1 to MAX_SAMPLES; ValueError naming ``name`` otherwise."""
     value = float(samples) if not isinstance(samples, (int, np.integer)) else samples
     if isinstance(value, float) and not (np.isfinite(value) and value == int(value)):
-        raise ValueError(f"samples: expected a whole number, got {samples!r}")
+        raise ValueError(f"{name}: expected a whole number, got {samples!r}")
     if int(value) < 1:
-        raise ValueError(f"samples: expected at least 1, got {samples!r}")
+        raise ValueError(f"{name}: expected at least 1, got {samples!r}")
+    if int(value) > MAX_SAMPLES:
+        raise ValueError(f"{name}: {float(value):.3g} states are more than the {MAX_SAMPLES:.0e} an envelope samples "
+                         "(10^7 take seconds, 10^11 most of a day on two cores)")
     return int(value)
 
 
@@ -272,7 +277,7 @@ def load_envelope(robot: Robot, samples: float = 10 ** 6, qd_max: ArrayLike | No
     -------
     LoadEnvelope
     """
-    samples = _sample_count(samples)
+    samples = sample_count(samples)
     if chunk_size is None:
         chunk_size = int(min(CHUNK_SIZE, max(2 ** 8, 2 ** int(np.floor(np.log2(max(samples / 16, 1)))))))
     if not (isinstance(starts, (int, np.integer)) and starts >= 1):
@@ -292,9 +297,10 @@ def load_envelope(robot: Robot, samples: float = 10 ** 6, qd_max: ArrayLike | No
     width = np.concatenate([q_box[:, 1] - q_box[:, 0], 2 * qd, 2 * qdd])
     task = EnvelopeTask(robot=robot, lower=lower, width=width, offset=offsets, f_ext=f_ext, f_ext_axes=f_ext_axes,
                         seed=int(seed), chunk_size=int(chunk_size))
-    chunks = [(k, min(chunk_size, samples - k * chunk_size)) for k in range(-(-samples // chunk_size))]
+    count = -(-samples // chunk_size)
+    chunks = ((k, min(chunk_size, samples - k * chunk_size)) for k in range(count))    # made as they are run
     reduction = Reduction(robot.n, lower.size, int(starts))
-    step, close = _progress(progress, len(chunks))
+    step, close = _progress(progress, count)
     try:
         if client is None:
             for done, (k, count) in enumerate(chunks, start=1):

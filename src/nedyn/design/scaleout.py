@@ -11,11 +11,46 @@ kernels already use the cores a worker process is given (NUMBA_NUM_THREADS).
 from __future__ import annotations
 
 import itertools
+import os
 import uuid
 
 from nedyn.design.chunks import run_chunk
 
 TASKS_PER_THREAD = 2       # chunks in flight per worker thread: enough to hide the round trip
+WORKER_MEMORY = 300e6      # bytes one local worker process takes (measured: about 300 MB with the kernels loaded)
+
+
+def available_memory() -> float | None:
+    """Bytes of memory still available to this process (the system's, within its cgroup's limit); None if unknown."""
+    found = []
+    try:
+        with open("/proc/meminfo") as fh:
+            found += [float(line.split()[1]) * 1024 for line in fh if line.startswith("MemAvailable:")]
+    except OSError:
+        pass
+    try:
+        with open("/sys/fs/cgroup/memory.max") as fh, open("/sys/fs/cgroup/memory.current") as used:
+            limit = fh.read().strip()
+            if limit != "max":
+                found.append(float(limit) - float(used.read()))
+    except (OSError, ValueError):
+        pass
+    return min(found) if found else None
+
+
+def largest_local_cluster() -> tuple[int, str]:
+    """(the most local worker processes that fit, why that many): one per CPU this process may use at most,
+    and no more than the available memory holds at WORKER_MEMORY each."""
+    try:
+        cpus = len(os.sched_getaffinity(0))
+    except AttributeError:      # not on Linux
+        cpus = os.cpu_count() or 1
+    memory = available_memory()
+    fit = cpus if memory is None else min(cpus, int(memory // WORKER_MEMORY))
+    why = f"{cpus} CPUs this process may use"
+    if memory is not None:
+        why += f", {memory / 1e9:.3g} GB of memory available at about {WORKER_MEMORY / 1e6:.0f} MB a worker"
+    return fit, why
 
 
 def run_on_cluster(client, task, chunks, reduction, step):
