@@ -61,7 +61,8 @@ def register(sub):
     p.add_argument("--seed", type=int, default=0, help="seed of the quasi-random samples (default 0)")
     where = p.add_mutually_exclusive_group()
     where.add_argument("--scheduler", default=None, metavar="ADDRESS", help="run on this Dask scheduler")
-    where.add_argument("--workers", type=int, default=None, metavar="N", help="run on N local Dask worker processes (at most one per CPU, about 300 MB of memory each)")
+    where.add_argument("--workers", type=int, default=None, metavar="N",
+                       help="run on N local Dask worker processes (at most one per CPU, about 300 MB of memory each)")
     p.add_argument("--timeout", type=float, default=10.0, metavar="SECONDS",
                    help="how long to wait for the scheduler to answer (default 10)")
     p.set_defaults(func=run_envelope)
