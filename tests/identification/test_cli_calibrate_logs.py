@@ -155,3 +155,21 @@ def test_parse_payload_from_a_file(tmp_path):
     np.testing.assert_array_equal(spec["inertia"], [[0.1, 0.01, 0.02], [0.01, 0.2, 0.03], [0.02, 0.03, 0.3]])
     with pytest.raises(nedyn.ModelError, match=r"missing\.txt: cannot read"):
         parse_payload("@" + str(tmp_path / "missing.txt"))
+
+
+def test_a_payload_file_that_is_no_spec_is_refused_in_a_short_line(tmp_path):
+    import os
+
+    if os.path.exists("/dev/zero"):      # read with a cap, not until the memory runs out
+        with pytest.raises(nedyn.ModelError, match=r"^--payload: /dev/zero: more than 64 KiB; a payload spec file"):
+            parse_payload("@/dev/zero")
+    passwd = tmp_path / "passwd"            # a text file that is no spec: quoted in part, not whole
+    passwd.write_text("root:x:0:0:root:/root:/bin/bash\n" * 1000)
+    with pytest.raises(nedyn.ModelError) as info:
+        parse_payload("@" + str(passwd))
+    assert str(info.value).startswith("--payload: expected key=value pairs such as m=5,com=0,0,0.1, got "
+                                      "'root:x:0:0:root:/root:/bin/bash,root:x:0:0:root:/root:/bin/b'... "
+                                      "(31,999 characters)"), str(info.value)
+    assert len(str(info.value)) < 200
+    with pytest.raises(nedyn.ModelError, match=r"^--payload: values must be numbers, got 'm=aaaaaaa.*\.\.\. \(10,002 "):
+        parse_payload("m=" + "a" * 10_000)

@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from nedyn.errors import ModelError
+from nedyn.errors import ModelError, excerpt
 from nedyn.model.builders import PARAMS_2R, lecture_arm
 from nedyn.model.dh_files import from_dh_file
 from nedyn.model.urdf import from_urdf
@@ -87,15 +87,23 @@ def load_robot(spec: str, inertia_check: str | None = None) -> Robot:
                      "or a DH table (.toml, .yaml)")
 
 
+SPEC_FILE_LIMIT = 64 * 1024     # bytes: a payload spec is a line or a few (a device or a log read by mistake is not)
+
+
 def _spec_file(text, what):
     """The payload spec written in file ``@PATH`` (as ``nedyn calibrate --vendor nedyn`` writes it): '#' comments
     and blank lines ignored, the rest joined."""
     path = text[1:]
     try:
-        with open(path, encoding="utf-8") as fh:
-            lines = [line.split("#", 1)[0].strip() for line in fh]
+        with open(path, "rb") as fh:
+            raw = fh.read(SPEC_FILE_LIMIT + 1)
     except OSError as exc:
         raise ModelError(f"{what}: {path}: cannot read ({exc.strerror})") from None
+    if len(raw) > SPEC_FILE_LIMIT:
+        raise ModelError(f"{what}: {path}: more than {SPEC_FILE_LIMIT // 1024} KiB; a payload spec file holds "
+                         "a spec such as m=5,com=0,0,0.1 (and # comments)")
+    try:
+        lines = [line.split("#", 1)[0].strip() for line in raw.decode("utf-8").splitlines()]
     except UnicodeDecodeError:
         raise ModelError(f"{what}: {path}: not a text file") from None
     spec = ",".join(line.strip(",") for line in lines if line)
@@ -122,7 +130,7 @@ def _payload_fields(text, what):
                 raise ModelError(f"{what}: {key} given twice")
             fields[key] = []
         if key is None:
-            raise ModelError(f"{what}: expected key=value pairs such as m=5,com=0,0,0.1, got {text!r}")
+            raise ModelError(f"{what}: expected key=value pairs such as m=5,com=0,0,0.1, got {excerpt(text)}")
         if token:
             fields[key].append(token)
     if "m" not in fields:
@@ -153,7 +161,7 @@ def parse_payload(text: str, what: str = "--payload") -> dict[str, Any]:
     try:
         numbers = {k: [float(v) for v in vals] for k, vals in fields.items() if k != "frame"}
     except ValueError:
-        raise ModelError(f"{what}: values must be numbers, got {text!r}") from None
+        raise ModelError(f"{what}: values must be numbers, got {excerpt(text)}") from None
     if len(numbers["m"]) != 1 or not numbers["m"][0] >= 0:
         raise ModelError(f"{what}: m must be one non-negative number (kg)")
     out = {"mass": numbers["m"][0], "com": np.zeros(3)}
