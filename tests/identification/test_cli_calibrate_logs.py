@@ -130,10 +130,11 @@ def test_ros2_bag_with_jitter_via_resample_and_the_nedyn_spec_back_into_control(
     (["--load-data-frame", "tool0"], "--load-data-frame: applies to --vendor's load data"),
     (["--fill"], "--fill: applies to --vendor's load data"),
     (["--topic", "/js"], "topic: applies to ROS 2 bags"),
+    (["--resample", "1e9"], "resample: 1e+09 Hz over the log's 4 s is 4e+09 samples, more than the 2,000,000"),
 ])
 def test_bad_log_options_in_one_line(tmp_path, capsys, argv, message):
     path = tmp_path / "l.csv"
-    path.write_text("t,q1,q2,tau1,tau2\n0,0,0,0,0\n")
+    path.write_text("t,q1,q2,tau1,tau2\n" + "".join(f"{t},0,0,0,0\n" for t in range(5)))
     assert main(["calibrate", "2r", "--log", str(path), "--out", str(tmp_path / "x")] + argv) == 2
     err = capsys.readouterr().err
     assert message in err and err.count("\n") == 1

@@ -1,5 +1,7 @@
 """nedyn.read_log: tables by convention and by pattern, UR's RTDE recorder, ROS 2 bags, degrees, resampling."""
 
+import re
+
 import numpy as np
 import pytest
 from bags import write_joint_states
@@ -168,6 +170,16 @@ def test_resampling_reports_a_gap(arm):
     assert log.t.size == 200 and "a gap of 62 ms after t = 0.198 s was bridged" in log.notes[-1]
     with pytest.raises(ValueError, match="positive number of Hz"):
         log.resample(rate=-1)
+
+
+@pytest.mark.parametrize("rate, samples", [(1e6, "1e+07"), (2e5 + 1, "2e+06"), (1e300, "inf")])
+def test_resampling_to_more_samples_than_a_log_holds_is_refused_before_any_work(rate, samples):
+    t = np.arange(11) * 1.0                  # 10 s
+    log = nedyn.Log(t=t, q=np.zeros((11, 2)), tau=np.zeros((11, 2)))
+    message = (f"resample: {rate:g} Hz over the log's 10 s is {samples} samples, more than the 2,000,000 a resampled "
+               "log holds; resample at a lower rate")
+    with pytest.raises(ValueError, match="^" + re.escape(message) + "$"):
+        log.resample(rate=rate)
 
 
 @pytest.mark.parametrize("storage", ["mcap", "sqlite3"])

@@ -16,6 +16,9 @@ import numpy as np
 
 # A gap longer than this many median steps is reported in the notes.
 GAP_STEPS = 5.0
+# Samples a resampled log may hold: as many as a simulation records (2 million: 33 min at 1 kHz, some
+# 100 MB per six-joint quantity; the identification of that many takes a minute)
+MAX_SAMPLES = 2_000_000
 
 
 def sorted_unique(t, arrays):
@@ -43,7 +46,12 @@ def _grid(ts, rate, t):
     rate = float(rate)
     if not np.isfinite(rate) or rate <= 0:
         raise ValueError(f"resample: the rate must be a positive number of Hz, got {rate!r}")
-    count = int(np.floor((ts[-1] - ts[0]) * rate * (1 + 1e-12))) + 1
+    span = ts[-1] - ts[0]
+    wanted = np.floor(span * rate * (1 + 1e-12)) + 1          # a float: a rate of 1e300 gives inf, not an error
+    if wanted > MAX_SAMPLES:
+        raise ValueError(f"resample: {rate:g} Hz over the log's {span:.6g} s is {wanted:.3g} samples, more than the "
+                         f"{MAX_SAMPLES:,} a resampled log holds; resample at a lower rate")
+    count = int(wanted)
     if count < 2:
         raise ValueError(f"resample: {rate:g} Hz gives fewer than two samples over the log's "
                          f"{ts[-1] - ts[0]:.6g} s")
