@@ -172,7 +172,7 @@ def test_resampling_reports_a_gap(arm):
         log.resample(rate=-1)
 
 
-@pytest.mark.parametrize("rate, samples", [(1e6, "1e+07"), (2e5 + 1, "2e+06"), (1e300, "inf")])
+@pytest.mark.parametrize("rate, samples", [(1e6, "1e+07"), (2e5 + 1, "2e+06"), (1e308, "inf")])
 def test_resampling_to_more_samples_than_a_log_holds_is_refused_before_any_work(rate, samples):
     t = np.arange(11) * 1.0                  # 10 s
     log = nedyn.Log(t=t, q=np.zeros((11, 2)), tau=np.zeros((11, 2)))
