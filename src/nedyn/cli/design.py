@@ -181,7 +181,7 @@ def run_envelope(args):
     if args.workers is not None:
         _check_workers(args.workers)
     if args.scheduler is not None:
-        _check_address(args.scheduler)
+        check_address(args.scheduler)
     client, cluster = _connect(args)
     try:
         env = load_envelope(robot, samples=samples, qd_max=qd, qdd_max=qdd, q_range=q_range, offset=offset,
@@ -235,7 +235,7 @@ def _connect(args):
 _ADDRESS = re.compile(r"(?:(?:tcp|tls|ws|wss|ucx)://)?(?:\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9_.-]+):(\d{1,5})")
 
 
-def _check_address(address):
+def check_address(address: str) -> None:
     """CLIError at once for text that is no scheduler address (rather than a wait and "no scheduler answered")."""
     match = _ADDRESS.fullmatch(address)
     if match is None or not 0 < int(match.group(1)) < 65536:
