@@ -14,6 +14,8 @@ from nedyn import Body, DHLink, ModelError, ModelWarning, Robot
 from nedyn.cli import main
 from nedyn.expressions import parse_expression
 from nedyn.identification import IdentificationWarning, experiment
+from nedyn.io import atomic_write
+from nedyn.logs.tables import read_csv
 from nedyn.model.dh_files import from_dh_file
 
 DOC = os.path.join(os.path.dirname(__file__), "..", "docs", "errors.md")
@@ -177,6 +179,83 @@ case("renamed-attribute")(lambda tmp: nedyn.PayloadEstimate(
 case("renamed-payload-key")(lambda tmp: nedyn.parse_payload("m=5,link=tool0"))
 case("external-wrench-offset-frame")(lambda tmp: nedyn.external_wrench(nedyn.planar_2r(), (0, -1.0, 0), frame="tool"))
 
+# --- files and services (tables, spec files, outputs, resampling, the Dask scheduler) -----------------------
+def _stamps_back(tmp):
+    rows = "".join(f"{t},0,0,0,0,0,0\n" for t in (0, 0.1, 0.2, 0.3, 0.4, 0.1, 0.6))
+    traj = _file(tmp, "t.csv", "t,q1,q2,qd1,qd2,qdd1,qdd2\n" + rows)
+    return main(["loads", "2r", "--trajectory", traj, "--out", str(tmp / "l.csv")])
+
+
+def _torque_back(tmp):
+    torque = _file(tmp, "tau.csv", "t,tau1,tau2\n0,1,0\n0.5,2,0\n0.25,2,0\n")
+    return main(["simulate", "2r", "--q0", "0,0", "--torque", torque, "--duration", "0.5", "--out", str(tmp / "o")])
+
+
+def _fifo(tmp):
+    os.mkfifo(tmp / "fifo")
+    return str(tmp / "fifo")
+
+
+def _passwd(tmp):
+    return nedyn.parse_payload("@" + _file(tmp, "passwd", "root:x:0:0:root:/root:/bin/bash\n" * 1000))
+
+
+def _resample(tmp):
+    log = _file(tmp, "l.csv", "t,q1,q2,tau1,tau2\n" + "".join(f"{t},0,0,0,0\n" for t in range(5)))
+    return main(["calibrate", "2r", "--log", log, "--resample", "1e9", "--out", str(tmp / "o")])
+
+
+ENVELOPE = ["envelope", "2r", "--qdd-max", "1", "--qd-max", "1", "--samples", "1e3"]
+
+
+def _at_server(tmp, reply):
+    """nedyn envelope --scheduler at a local server that accepts and sends ``reply`` (b"": never a byte)."""
+    import socket
+    import threading
+
+    server = socket.socket()
+    server.bind(("127.0.0.1", 0))
+    server.listen(4)
+    held = []
+
+    def serve():
+        while True:
+            try:
+                conn, _ = server.accept()
+            except OSError:
+                return
+            held.append(conn)
+            if reply:
+                conn.sendall(reply)
+
+    threading.Thread(target=serve, daemon=True).start()
+    try:
+        return main(ENVELOPE + ["--scheduler", f"tcp://127.0.0.1:{server.getsockname()[1]}", "--timeout", "0.5",
+                                "--out", str(tmp / "e")])
+    finally:
+        for sock in [server] + held:
+            sock.close()
+
+
+case("table-line-too-long")(lambda tmp: read_csv("/dev/zero"))
+case("table-stamps-go-back")(_stamps_back)
+case("torque-file-stamps-go-back")(_torque_back)
+case("output-fifo")(lambda tmp: atomic_write(_fifo(tmp), "x", force=True))
+case("cli-output-fifo")(lambda tmp: main(["loads", "2r", "--trajectory", _file(tmp, "t.csv", "t,q1,q2,qd1,qd2,qdd1,qdd2"
+                                                                                        "\n0,0,0,0,0,0,0\n"),
+                                          "--out", _fifo(tmp), "--force"]))
+case("payload-file-device")(lambda tmp: nedyn.parse_payload("@/dev/zero"))
+case("payload-file-not-a-spec")(_passwd)
+case("cli-resample-too-many-samples")(_resample)
+case("cli-envelope-absurd-samples")(lambda tmp: main(ENVELOPE[:-2] + ["--samples", "1e15", "--out", str(tmp / "e")]))
+case("cli-envelope-too-many-workers")(lambda tmp: main(ENVELOPE + ["--workers", "100000", "--out", str(tmp / "e")]))
+case("cli-scheduler-malformed-address")(lambda tmp: main(ENVELOPE + ["--scheduler", "foo://bar:1", "--out",
+                                                                     str(tmp / "e")]))
+case("cli-scheduler-silent")(lambda tmp: _at_server(tmp, b""))
+HTTP_REPLY = b"HTTP/1.1 400 Bad Request\r\nContent-Length: 0\r\n\r\n" * 4
+case("cli-scheduler-not-dask")(lambda tmp: _at_server(tmp, HTTP_REPLY))
+
+
 # --- command line ------------------------------------------------------------------------------------------
 case("cli-calibrate-infinite-smoothing")(lambda tmp: main(["calibrate", "2r", "--simulate", "m=1", "--smoothing",
                                                            "inf", "--out", str(tmp / "o")]))
@@ -195,7 +274,8 @@ case("cli-check-code")(lambda tmp: main(["check", "--term", "M[0,0]", "--expr", 
 
 # --- the table in docs/errors.md --------------------------------------------------------------------------
 ROW = re.compile(r"^\| `(?P<id>[a-z0-9-]+)` \| (?P<input>.+?) \| (?P<error>.+?) \| `(?P<message>.+)` \|$")
-TYPES = {"ModelError": ModelError, "ValueError": ValueError, "ExpressionError": ValueError, "TypeError": TypeError,
+TYPES = {"ModelError": ModelError, "ValueError": ValueError, "DataFileError": nedyn.DataFileError,
+         "ExpressionError": ValueError, "TypeError": TypeError,
          "AttributeError": AttributeError,
          "ModelWarning": ModelWarning, "IdentificationWarning": IdentificationWarning}
 
