@@ -130,10 +130,11 @@ def test_ros2_bag_with_jitter_via_resample_and_the_nedyn_spec_back_into_control(
     (["--load-data-frame", "tool0"], "--load-data-frame: applies to --vendor's load data"),
     (["--fill"], "--fill: applies to --vendor's load data"),
     (["--topic", "/js"], "topic: applies to ROS 2 bags"),
+    (["--resample", "1e9"], "resample: 1e+09 Hz over the log's 4 s is 4e+09 samples, more than the 2,000,000"),
 ])
 def test_bad_log_options_in_one_line(tmp_path, capsys, argv, message):
     path = tmp_path / "l.csv"
-    path.write_text("t,q1,q2,tau1,tau2\n0,0,0,0,0\n")
+    path.write_text("t,q1,q2,tau1,tau2\n" + "".join(f"{t},0,0,0,0\n" for t in range(5)))
     assert main(["calibrate", "2r", "--log", str(path), "--out", str(tmp_path / "x")] + argv) == 2
     err = capsys.readouterr().err
     assert message in err and err.count("\n") == 1
@@ -155,3 +156,21 @@ def test_parse_payload_from_a_file(tmp_path):
     np.testing.assert_array_equal(spec["inertia"], [[0.1, 0.01, 0.02], [0.01, 0.2, 0.03], [0.02, 0.03, 0.3]])
     with pytest.raises(nedyn.ModelError, match=r"missing\.txt: cannot read"):
         parse_payload("@" + str(tmp_path / "missing.txt"))
+
+
+def test_a_payload_file_that_is_no_spec_is_refused_in_a_short_line(tmp_path):
+    import os
+
+    if os.path.exists("/dev/zero"):      # read with a cap, not until the memory runs out
+        with pytest.raises(nedyn.ModelError, match=r"^--payload: /dev/zero: more than 64 KiB; a payload spec file"):
+            parse_payload("@/dev/zero")
+    passwd = tmp_path / "passwd"            # a text file that is no spec: quoted in part, not whole
+    passwd.write_text("root:x:0:0:root:/root:/bin/bash\n" * 1000)
+    with pytest.raises(nedyn.ModelError) as info:
+        parse_payload("@" + str(passwd))
+    assert str(info.value).startswith("--payload: expected key=value pairs such as m=5,com=0,0,0.1, got "
+                                      "'root:x:0:0:root:/root:/bin/bash,root:x:0:0:root:/root:/bin/b'... "
+                                      "(31,999 characters)"), str(info.value)
+    assert len(str(info.value)) < 200
+    with pytest.raises(nedyn.ModelError, match=r"^--payload: values must be numbers, got 'm=aaaaaaa.*\.\.\. \(10,002 "):
+        parse_payload("m=" + "a" * 10_000)

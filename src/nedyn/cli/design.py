@@ -8,11 +8,14 @@ from __future__ import annotations
 
 import logging
 import os
+import re
+import threading
 
 import numpy as np
 
 from nedyn.cli.common import CLIError, parse_vector, read_motion
-from nedyn.errors import DataFileError
+from nedyn.cli.staging import staged
+from nedyn.errors import DataFileError, excerpt
 from nedyn.io import atomic_write, check_writable, save_figure
 from nedyn.model.specs import load_robot, parse_payload
 
@@ -48,7 +51,7 @@ def register(sub):
                                    "the worst torque, axial and radial force and tilting moment of every joint, "
                                    "refine them, and write envelope.csv, envelope.md and worst_states.csv into --out.")
     _robot(p)
-    p.add_argument("--samples", default="1e6", metavar="N", help="number of sampled states (default 1e6)")
+    p.add_argument("--samples", default="1e6", metavar="N", help="number of sampled states (default 1e6, at most 1e11)")
     p.add_argument("--qdd-max", nargs="+", default=None, metavar="A",
                    help="|qdd| bound, rad/s^2 (one, or per joint); required")
     p.add_argument("--qd-max", nargs="+", default=None, metavar="V",
@@ -58,7 +61,8 @@ def register(sub):
     p.add_argument("--seed", type=int, default=0, help="seed of the quasi-random samples (default 0)")
     where = p.add_mutually_exclusive_group()
     where.add_argument("--scheduler", default=None, metavar="ADDRESS", help="run on this Dask scheduler")
-    where.add_argument("--workers", type=int, default=None, metavar="N", help="run on N local Dask worker processes")
+    where.add_argument("--workers", type=int, default=None, metavar="N",
+                       help="run on N local Dask worker processes (at most one per CPU, about 300 MB of memory each)")
     p.add_argument("--timeout", type=float, default=10.0, metavar="SECONDS",
                    help="how long to wait for the scheduler to answer (default 10)")
     p.set_defaults(func=run_envelope)
@@ -94,7 +98,6 @@ def _read_cycle(path, robot, smoothing):
 def run_size(args):
     from nedyn.design import duty_cycle
     from nedyn.design.ratings import parse_ratings
-    from nedyn.plotting.design import plot_bearing_loads, plot_torque_speed
 
     robot, offset, paths = _prepare(args, SIZE_OUTPUTS)
     if args.ratings:
@@ -106,19 +109,27 @@ def run_size(args):
         raise CLIError(f"{args.trajectory}: {exc}") from None
     check = duty.check(args.ratings) if args.ratings else None
     report = duty.report() + ("\n" + check.report() if check else "\nNo ratings given (--ratings): nothing checked.\n")
-    atomic_write(paths["report.md"], report, args.force)
-    duty.to_csv(paths["duty.csv"], force=args.force)
-    from nedyn.plotting.core import pyplot
-
-    for plot, name in ((plot_torque_speed, "torque_speed.png"), (plot_bearing_loads, "bearing_loads.png")):
-        figure = plot(duty, check)
-        save_figure(figure, paths[name], args.force)
-        pyplot().close(figure)
+    with staged(args.out, args.force) as stage:      # the four files appear together, or none of them
+        _write_size(stage, duty, check, report)
     verdict = "no ratings given" if check is None else ("every given rating holds" if check.passed else "FAILED: " + (
         "; ".join(f"{joint} {name} at {u:.3g}x" for joint, name, u in check.failures())))
     print(f"nedyn size: {robot.name}, {t.size} samples over {t[-1] - t[0]:.4g} s: {verdict}")
     print(f"wrote {', '.join(sorted(paths.values()))}")
     return 0 if check is None or check.passed else 1
+
+
+def _write_size(stage, duty, check, report):
+    from nedyn.plotting.core import pyplot
+    from nedyn.plotting.design import plot_bearing_loads, plot_torque_speed
+
+    atomic_write(os.path.join(stage, "report.md"), report)
+    duty.to_csv(os.path.join(stage, "duty.csv"))
+    for plot, name in ((plot_torque_speed, "torque_speed.png"), (plot_bearing_loads, "bearing_loads.png")):
+        figure = plot(duty, check)
+        try:
+            save_figure(figure, os.path.join(stage, name))
+        finally:
+            pyplot().close(figure)
 
 
 def _q_range(tokens, n):
@@ -129,11 +140,26 @@ def _q_range(tokens, n):
 
 
 def _samples(text):
+    from nedyn.design.envelope import sample_count
+
     try:
-        value = float(text)
-    except ValueError:
-        raise CLIError(f"--samples: expected a number such as 1e6, got {text!r}") from None
-    return value
+        return sample_count(float(text), "--samples")
+    except ValueError as exc:
+        if "--samples" in str(exc):
+            raise CLIError(str(exc)) from None
+        raise CLIError(f"--samples: expected a number such as 1e6, got {excerpt(text)}") from None
+
+
+def _check_workers(workers):
+    """--workers: at least 1, and no more than the CPUs and the memory here hold (a LocalCluster of them)."""
+    from nedyn.design.scaleout import largest_local_cluster
+
+    if workers < 1:
+        raise CLIError(f"--workers: expected at least 1, got {workers}")
+    fit, why = largest_local_cluster()
+    if workers > fit:
+        most = f"at most {fit}" if fit else "not even one fits"
+        raise CLIError(f"--workers: {workers} local workers do not fit here: {most} ({why})")
 
 
 def run_envelope(args):
@@ -152,8 +178,10 @@ def run_envelope(args):
         name, _, rest = str(exc).partition(":")
         raise CLIError(f"--{name.replace('_', '-')}:{rest}") from None
     samples = _samples(args.samples)
-    if args.workers is not None and args.workers < 1:
-        raise CLIError(f"--workers: expected at least 1, got {args.workers}")
+    if args.workers is not None:
+        _check_workers(args.workers)
+    if args.scheduler is not None:
+        check_address(args.scheduler)
     client, cluster = _connect(args)
     try:
         env = load_envelope(robot, samples=samples, qd_max=qd, qdd_max=qdd, q_range=q_range, offset=offset,
@@ -165,9 +193,10 @@ def run_envelope(args):
             cluster.close()
     from nedyn.design.tables import write_table_csv
 
-    env.to_csv(paths["envelope.csv"], force=args.force)
-    write_table_csv(paths["worst_states.csv"], env.worst_states_columns(), args.force)
-    atomic_write(paths["envelope.md"], env.report(), args.force)
+    with staged(args.out, args.force) as stage:      # the three files appear together, or none of them
+        env.to_csv(os.path.join(stage, "envelope.csv"))
+        write_table_csv(os.path.join(stage, "worst_states.csv"), env.worst_states_columns())
+        atomic_write(os.path.join(stage, "envelope.md"), env.report())
     print(f"nedyn envelope: {robot.name}, {env.samples} states" + (f" on {args.scheduler}" if args.scheduler else "")
           + (f" on {args.workers} local workers" if args.workers else ""))
     for j, joint in enumerate(robot.joint_names):
@@ -192,11 +221,7 @@ def _connect(args):
     quiet.setLevel(logging.CRITICAL)         # the one-line error below says it all
     try:
         if args.scheduler is not None:
-            try:
-                return distributed.Client(args.scheduler, timeout=args.timeout), None
-            except (OSError, ValueError, TypeError) as exc:
-                raise CLIError(f"--scheduler {args.scheduler}: no Dask scheduler answered within "
-                               f"{args.timeout:g} s ({type(exc).__name__})") from None
+            return _client(distributed, args.scheduler, args.timeout), None
         threads = max(1, (os.cpu_count() or 1) // args.workers)
         cluster = distributed.LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True,
                                            host="127.0.0.1", dashboard_address=None,
@@ -204,3 +229,43 @@ def _connect(args):
         return distributed.Client(cluster), cluster
     finally:
         quiet.setLevel(level)
+
+
+# tcp://HOST:PORT (the scheme may be left out: tcp), HOST a name, an IPv4 address or an [IPv6] one
+_ADDRESS = re.compile(r"(?:(?:tcp|tls|ws|wss|ucx)://)?(?:\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9_.-]+):(\d{1,5})")
+
+
+def check_address(address: str) -> None:
+    """CLIError at once for text that is no scheduler address (rather than a wait and "no scheduler answered")."""
+    match = _ADDRESS.fullmatch(address)
+    if match is None or not 0 < int(match.group(1)) < 65536:
+        raise CLIError(f"--scheduler {excerpt(address)}: not a scheduler address; expected tcp://HOST:PORT "
+                       "(tls://, ws://, wss:// or ucx:// likewise; without a scheme, tcp)")
+
+
+def _client(distributed, address, timeout):
+    """A distributed.Client of the scheduler at ``address``, or a CLIError within ``timeout`` s, whatever answers.
+
+    distributed waits without end on a server that accepts and never replies, and fails with any exception
+    on one that replies with something else (an HTTP server: a MemoryError for a 3 EiB frame; a bad frame
+    header: struct.error); the client is made in a thread that is abandoned when it does not finish."""
+    box = {}
+
+    def connect():
+        try:
+            box["client"] = distributed.Client(address, timeout=timeout)
+        except BaseException as exc:       # reported below, in the command's thread
+            box["error"] = exc
+
+    thread = threading.Thread(target=connect, name="nedyn-connect", daemon=True)
+    thread.start()
+    thread.join(timeout + 1.0)             # distributed's own timeout, then a second for its error to arrive
+    if "client" in box:
+        return box["client"]
+    exc = box.get("error")
+    if exc is None or isinstance(exc, OSError):     # refused, timed out, closed: nothing answered
+        raise CLIError(f"--scheduler {address}: no Dask scheduler answered within {timeout:g} s"
+                       + (f" ({type(exc).__name__})" if exc is not None else ""))
+    detail = (str(exc).splitlines() or [""])[0]
+    raise CLIError(f"--scheduler {address}: something answered, but not as a Dask scheduler does "
+                   f"({type(exc).__name__}: {detail[:80]}{'...' if len(detail) > 80 else ''})")
