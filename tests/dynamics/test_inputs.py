@@ -1,9 +1,13 @@
 """Batch rules and bad arrays: the same everywhere."""
 
+import time
+
 import numpy as np
 import pytest
+import sympy
 
 import nedyn
+from nedyn import ModelError
 
 
 @pytest.fixture(scope="module")
@@ -144,3 +148,60 @@ def test_every_kind_of_vector_gives_the_same_single_call(arm):
     for variant in (strided[:, 1], readonly, q.astype(np.float32), [0.3, -0.2], tuple(q), q.reshape(1, 2)[0]):
         np.testing.assert_allclose(nedyn.inverse_dynamics(arm, variant, qd, qdd), expected, rtol=1e-6)
     assert nedyn.inverse_dynamics(arm, np.array([0, 0]), np.array([0, 0]), np.array([0, 0])).dtype == np.float64
+
+
+NUMERIC = {
+    "inverse_dynamics": lambda r, z: nedyn.inverse_dynamics(r, z, z, z),
+    "inverse_dynamics(f_ext)": lambda r, z: nedyn.inverse_dynamics(r, z, z, z, np.zeros((2, 6))),
+    "joint_loads": lambda r, z: nedyn.joint_loads(r, z, z, z),
+    "mass_matrix": lambda r, z: nedyn.mass_matrix(r, z),
+    "coriolis_matrix": lambda r, z: nedyn.coriolis_matrix(r, z, z),
+    "gravity_torques": lambda r, z: nedyn.gravity_torques(r, z),
+    "kinetic_energy": lambda r, z: nedyn.kinetic_energy(r, z, z),
+    "forward_dynamics": lambda r, z: nedyn.forward_dynamics(r, z, z, z),
+    "forward_dynamics(f_ext)": lambda r, z: nedyn.forward_dynamics(r, z, z, z, np.zeros((2, 6))),
+    "link_kinematics": lambda r, z: nedyn.link_kinematics(r, z),
+    "regressor": lambda r, z: nedyn.regressor(r, z, z, z),
+    "nonlinear_effects": lambda r, z: nedyn.nonlinear_effects(r, z, z),
+    "potential_energy": lambda r, z: nedyn.potential_energy(r, z),
+    "jacobian": lambda r, z: nedyn.jacobian(r, z),
+    "frame_pose": lambda r, z: nedyn.frame_pose(r, z),
+    "torque_terms": lambda r, z: nedyn.torque_terms(r, z, z, z),
+}
+
+
+@pytest.mark.parametrize("name", sorted(NUMERIC))
+@pytest.mark.parametrize("robot", ["2r", None, 3.0])
+@pytest.mark.parametrize("q", [np.zeros(2), [0.0, 0.0], np.zeros((3, 2))])
+def test_what_is_not_a_robot_is_named_with_the_type_it_should_be(name, robot, q):
+    hint = r"; for a robot named in text, nedyn.load_robot\('2r'\)" if robot == "2r" else ""
+    with pytest.raises(ValueError, match=rf"^robot: expected a nedyn.Robot, got {type(robot).__name__}{hint}$"):
+        NUMERIC[name](robot, q)
+
+
+@pytest.mark.parametrize("name", sorted(NUMERIC))
+def test_more_dimensions_than_numpy_broadcasts_are_named(arm, name):
+    deep = np.zeros((1,) * 40 + (2,))
+    with pytest.raises(ValueError, match=r"^q: has 41 dimensions; at most 32 \(numpy's limit for broadcasting\)"):
+        NUMERIC[name](arm, deep)
+    with pytest.raises(ValueError, match=r"^f_ext: has 42 dimensions; at most 32"):
+        nedyn.inverse_dynamics(arm, np.zeros(2), np.zeros(2), np.zeros(2), np.zeros((1,) * 40 + (2, 6)))
+    assert NUMERIC[name](arm, np.zeros((1,) * 31 + (2,))) is not None       # 32 dimensions: computed
+
+
+@pytest.mark.parametrize("name", sorted(NUMERIC))
+@pytest.mark.parametrize("make", [
+    lambda: nedyn.planar_2r(symbolic=True),
+    lambda: nedyn.planar_2r(symbolic=True, m1=2, m2=1, l1=1, l2=0.8, lc1=0.5, lc2=0.4, I1=0.1, I2=0.05, g=9.81),
+    lambda: nedyn.planar_2r().replace(gravity=np.array([0, -sympy.exp(sympy.exp(sympy.exp(sympy.exp(1)))), 0],
+                                                       dtype=object)),
+], ids=["symbols", "sympy-numbers", "exp-tower"])
+def test_a_symbolic_robot_gets_the_clear_message_at_once(name, make):
+    """No SymPy TypeError and no evaluation of an exp tower (which would run for minutes): the model is
+    refused before anything is computed, pointing to nedyn.symbolic."""
+    robot = make()
+    start = time.process_time()
+    with pytest.raises(ModelError, match=r"robot 'planar_2r': has symbolic parameters \(.*\); the numeric functions "
+                                         r"need numbers: nedyn.symbolic.derive\(robot\) gives its equations of motion"):
+        NUMERIC[name](robot, np.zeros(2))
+    assert time.process_time() - start < 1.0

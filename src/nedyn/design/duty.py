@@ -16,6 +16,7 @@ import numpy as np
 from nedyn.design import catalogue
 from nedyn.design.tables import as_table, markdown_table, number, write_table_csv
 from nedyn.dynamics.components import BearingLoads, joint_offsets, local_components
+from nedyn.dynamics.reduction import independent_only
 from nedyn.io import dataframe
 
 if TYPE_CHECKING:
@@ -213,6 +214,7 @@ def duty_cycle(robot: Robot, t: ArrayLike, q: ArrayLike, qd: ArrayLike | None = 
     """
     from nedyn.dynamics.loads import joint_loads
 
+    independent_only(robot, "duty_cycle")
     times, positions, rates, accelerations = _motion(robot, t, q, qd, qdd, smoothing)
     offsets = joint_offsets(offset, robot.n)
     loads = joint_loads(robot, positions, rates, accelerations, f_ext=f_ext, axes="local", f_ext_axes=f_ext_axes)

@@ -18,6 +18,7 @@ import numpy as np
 from nedyn.design.chunks import QUANTITIES, EnvelopeTask, Reduction, run_chunk
 from nedyn.design.tables import as_table, markdown_table, number, write_table_csv
 from nedyn.dynamics.components import joint_offsets
+from nedyn.dynamics.reduction import independent_only
 from nedyn.io import dataframe
 
 if TYPE_CHECKING:
@@ -272,6 +273,7 @@ def load_envelope(robot: Robot, samples: float = 10 ** 6, qd_max: ArrayLike | No
     -------
     LoadEnvelope
     """
+    independent_only(robot, "load_envelope")
     samples = _sample_count(samples)
     if chunk_size is None:
         chunk_size = int(min(CHUNK_SIZE, max(2 ** 8, 2 ** int(np.floor(np.log2(max(samples / 16, 1)))))))

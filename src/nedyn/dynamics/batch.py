@@ -16,6 +16,11 @@ Results: one output is returned as an array, several as a tuple of arrays.
 
 A failure status becomes an exception: a non-finite result names the first non-finite input
 (or reports overflow), a singular mass matrix is a :class:`nedyn.ModelError`.
+
+A robot with mimic joints (:class:`nedyn.Mimic`) takes its own coordinates: the fast path fails
+over (its ``compiled.lean`` is None) to :meth:`Kernel.call`, which maps them to the tree's joints
+and contracts each joint-space axis of the results with the constraint's G
+(:mod:`nedyn.dynamics.reduction`); the kernels run on the tree as for any robot.
 """
 
 from __future__ import annotations
@@ -28,14 +33,16 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from nedyn.dynamics.inputs import raise_bad_result, single_vectors, states_and_wrenches, where
+from nedyn.dynamics.reduction import reduced_outputs, tree_states
 from nedyn.errors import ModelError
 from nedyn.kernels.common import NONFINITE, OK, SINGULAR, STATUS_NAMES
 from nedyn.kernels.lean import Lean
 from nedyn.kernels.runner import run
 from nedyn.kernels.spec import KernelSpec
+from nedyn.model.robot import Robot
 
 if TYPE_CHECKING:
-    from nedyn.model.robot import Robot
+    from nedyn.model.compiled import CompiledModel
 
 
 def fail(status: int, names: Sequence[str], flat: Sequence[np.ndarray], sample: int, batch: tuple[int, ...],
@@ -65,10 +72,19 @@ class Kernel:
     fast : callable
         ``fast(robot, *states, *flags)``: the outputs, by the lean entry when the states are plain
         float64 vectors, else by :meth:`converted`.  Generated from the spec (see below).
+    joint_axes : tuple of tuple of int
+        Per output, the axes of one sample's result that run over joints (``tau``: (0,); M: (0, 1);
+        a body's wrench: ()), contracted with G for a robot with mimic joints.
+    constrained : callable or None
+        ``constrained(robot, states, flags, f_ext, f_ext_world)``: the results for a robot with mimic
+        joints where they are not such a contraction (forward dynamics solves the reduced system).
     """
 
-    def __init__(self, spec: KernelSpec) -> None:
+    def __init__(self, spec: KernelSpec, joint_axes: tuple[tuple[int, ...], ...] = (),
+                 constrained: Callable[..., Any] | None = None) -> None:
         self.spec = spec
+        self.joint_axes = joint_axes
+        self.constrained = constrained
         self.names = spec.states + ("f_ext",)
         flag_types = tuple(kind for _, kind in spec.flags)
         self.single = Lean(spec.single, spec.ranks, flag_types) if spec.single is not None else None
@@ -87,7 +103,10 @@ class Kernel:
 
     def converted(self, robot: Robot, states: Sequence[ArrayLike], flags: Sequence[Any] = ()) -> Any:
         """What the lean entry did not take: single samples converted once and sent there, the rest batched."""
-        model = robot.compiled.array
+        compiled = compiled_model(robot)
+        if compiled.reduction is not None:
+            return self.call(robot, states, flags)
+        model = compiled.array
         n = model.shape[0] - 1
         if self.single is not None:
             # strict=False: a strict zip costs 0.3 us here, and the wrappers pass exactly the spec's states
@@ -100,6 +119,24 @@ class Kernel:
                     return outs[0] if len(outs) == 1 else tuple(outs)
                 states = vectors[0]
         return self.batched(model, states, flags)
+
+    def call(self, robot: Robot, states: Sequence[ArrayLike], flags: Sequence[Any] = (),
+             f_ext: ArrayLike | None = None, f_ext_world: bool = False) -> Any:
+        """:meth:`batched` for ``robot``: its coordinates mapped to the tree's joints first, and the
+        joint axes of the results contracted with G, when it has mimic joints."""
+        compiled = compiled_model(robot)
+        reduction = compiled.reduction
+        if reduction is None:
+            return self.batched(compiled.array, states, flags, f_ext, f_ext_world)
+        if self.constrained is not None:
+            return self.constrained(robot, states, flags, f_ext, f_ext_world)
+        tree = tree_states(reduction, states, self.spec.states)
+        outs = self.batched(compiled.array, tree, flags, f_ext, f_ext_world)
+        single = isinstance(outs, np.ndarray)
+        n_tree = reduction.matrix.shape[0]
+        shapes = self.shapes(n_tree, tuple(flags))
+        outs = reduced_outputs(reduction, [outs] if single else list(outs), shapes, self.joint_axes)
+        return outs[0] if single else tuple(outs)
 
     def batched(self, model: np.ndarray, states: Sequence[ArrayLike], flags: Sequence[Any] = (),
                 f_ext: ArrayLike | None = None, f_ext_world: bool = False) -> Any:
@@ -119,6 +156,20 @@ class Kernel:
                 fail(status, self.names, inputs, sample, batch, self.spec.overflow)
         outs = [out.reshape(batch + s) for out, s in zip(outs, shapes, strict=True)]
         return outs[0] if len(outs) == 1 else tuple(outs)
+
+
+def check_robot(robot: Any) -> Robot:
+    """``robot``; ValueError naming the argument when it is not a :class:`nedyn.Robot` (a name such as
+    ``"2r"`` is pointed to :func:`nedyn.load_robot`)."""
+    if not isinstance(robot, Robot):
+        hint = f"; for a robot named in text, nedyn.load_robot({robot!r})" if isinstance(robot, str) else ""
+        raise ValueError(f"robot: expected a nedyn.Robot, got {type(robot).__name__}{hint}")
+    return robot
+
+
+def compiled_model(robot: Robot) -> CompiledModel:
+    """``robot.compiled``, after :func:`check_robot`."""
+    return check_robot(robot).compiled
 
 
 def _shape_text(shape: Sequence[int | str]) -> str:
@@ -142,13 +193,13 @@ def _allocator(spec: KernelSpec) -> Callable[..., list[np.ndarray]]:
 _FAST = """
 def fast(robot, {args}):
     if {plain}:
-        model = robot.compiled.array
-        n = len(model) - 1
-        {allocate}
         try:
+            model = robot.compiled.lean         # None with mimic joints: len() fails over
+            n = len(model) - 1
+            {allocate}
             if lean.call(model, {call}) == 0:
                 return {outs}
-        except TypeError:       # not plain float64 vectors of the right length
+        except (TypeError, AttributeError):     # not plain float64 vectors of the right length, or no Robot
             pass
     return converted(robot, ({states}), ({flags}))
 """
@@ -163,7 +214,7 @@ def _fast_path(kernel: Kernel) -> Callable[..., Any]:
     spec = kernel.spec
     if kernel.single is None:
         count = len(spec.states)
-        return lambda robot, *args: kernel.batched(robot.compiled.array, args[:count], args[count:])
+        return lambda robot, *args: kernel.call(robot, args[:count], args[count:])
     outs = [f"out{k}" for k in range(len(spec.outputs))]
     states, flags = list(spec.states), list(spec.flag_names)
     source = _FAST.format(

@@ -24,6 +24,7 @@ from typing import TYPE_CHECKING, Protocol
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from nedyn.dynamics.batch import check_robot
 from nedyn.dynamics.kinematics import link_kinematics
 
 if TYPE_CHECKING:
@@ -87,7 +88,7 @@ def axis_bases(robot: Robot) -> NDArray[np.float64]:
     For an axis along a coordinate axis (+-e_k), u and v are the other two coordinate axes taken
     positive, so the split is a choice of components.  Cached per robot (a Robot is immutable).
     """
-    out = np.empty((robot.n, 3, 3))
+    out = np.empty((len(robot.bodies), 3, 3))       # every joint of the tree, mimic joints included
     eye = np.eye(3)
     for i, body in enumerate(robot.bodies):
         a = np.asarray(body.axis, dtype=float)
@@ -124,7 +125,7 @@ def split_loads(robot: Robot, force: np.ndarray, moment: np.ndarray, offset: np.
     so that per-joint maxima over the samples are cheap.
     """
     bases = axis_bases(robot)
-    out = np.empty((4, robot.n) + force.shape[:-2])
+    out = np.empty((4, len(robot.bodies)) + force.shape[:-2])
     for j, body in enumerate(robot.bodies):
         fu, fv, fa = _parts(force, j, bases[j])
         mu, mv, ma = _parts(moment, j, bases[j])
@@ -171,7 +172,7 @@ def bearing_loads(robot: Robot, loads: JointWrenches, q: ArrayLike | None = None
     -------
     BearingLoads
     """
-    n = robot.n
+    n = len(check_robot(robot).bodies)       # the tree's joints: a mimic joint's bearing carries loads too
     if loads.force.shape[-2:] != (n, 3):
         raise ValueError(f"loads: computed for {loads.force.shape[-2]} joints, the robot has {n}")
     offset = joint_offsets(offset, n)

@@ -21,6 +21,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 _F64 = np.dtype(np.float64)
+MAX_DIMS = 32       # numpy broadcasts and iterates over at most 32 dimensions (a RuntimeError beyond)
 _KINDS = {"b": "booleans", "c": "complex numbers", "O": "Python objects", "U": "text", "S": "bytes",
           "M": "dates", "m": "time differences", "V": "records"}
 
@@ -57,7 +58,15 @@ def as_joint_array(x: ArrayLike, name: str, n: int) -> NDArray[np.float64]:
     arr = real_array(x, name)
     if arr.ndim == 0 or arr.shape[-1] != n:
         raise ValueError(f"{name}: expected shape (..., {n}) for a robot with {n} joints, got {arr.shape}")
+    check_dims(arr, name)
     return arr
+
+
+def check_dims(arr: np.ndarray, name: str) -> None:
+    """ValueError naming ``name`` when ``arr`` has more dimensions than numpy can broadcast (32)."""
+    if arr.ndim > MAX_DIMS:
+        raise ValueError(f"{name}: has {arr.ndim} dimensions; at most {MAX_DIMS} (numpy's limit for "
+                         "broadcasting), the batch dimensions included")
 
 
 def single_vectors(states: Iterable[tuple[ArrayLike, str]],
@@ -136,6 +145,7 @@ def states_and_wrenches(states: Sequence[ArrayLike], names: Sequence[str], n: in
         if fe.ndim < 2 or fe.shape[-2:] != (n, 6):
             raise ValueError(f"f_ext: expected shape (..., {n}, 6) (one wrench [force, moment] per body), "
                              f"got {fe.shape}")
+        check_dims(fe, "f_ext")
         arrays.append(fe)
         trailing.append((n, 6))
     batch, flat = broadcast_batch(arrays, names, trailing, out_size)

@@ -20,8 +20,8 @@ if TYPE_CHECKING:
     from nedyn.model.robot import Robot
 
 AXES = ("world", "local")
-TORQUES = Kernel(rne_lanes.TORQUES)      # tau: single calls, and batches eight samples abreast
-LOADS_EXT = Kernel(rne.LOADS_EXT)        # tau and joint wrenches with external wrenches (also joint_loads')
+TORQUES = Kernel(rne_lanes.TORQUES, ((0,),))       # tau: single calls, and batches eight samples abreast
+LOADS_EXT = Kernel(rne.LOADS_EXT, ((0,), ()))       # tau and joint wrenches with external wrenches (joint_loads' too)
 
 
 def check_axes(axes: str, name: str = "axes") -> None:
@@ -41,20 +41,23 @@ def inverse_dynamics(robot: Robot, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, 
     robot : nedyn.Robot
     q, qd, qdd : array_like, shape (n,) or (..., n)
         Joint positions (rad, m), velocities and accelerations.  Leading shapes broadcast.
-    f_ext : array_like, shape (..., n, 6), optional
+    f_ext : array_like, shape (..., bodies, 6), optional
         External wrench that the environment applies to each body: rows ``[fx, fy, fz, mx, my, mz]``
         (N, N m), the moment about the body frame's origin.  Use :func:`external_wrench`
-        to build one for a single body.
+        to build one for a single body.  One row per body (``len(robot.bodies)``, which is n
+        unless joints mimic others).
     f_ext_axes : {"world", "local"}
         Axes of ``f_ext``: world (base) axes, or each body's own frame (as Pinocchio's ``fext``).
 
     Returns
     -------
     tau : ndarray, shape (..., n)
+        For a robot with mimic joints (:class:`nedyn.Mimic`), the torques of its coordinates:
+        ``G^T tau_tree``, the followers' torques supplied through the constraint.
     """
     if f_ext_frame is not RENAMED:      # a keyword of its own, not a wrapper (nedyn.renamed)
         refuse("inverse_dynamics", "f_ext_frame", "f_ext_axes")
     if f_ext is None:
         return TORQUES.fast(robot, q, qd, qdd)
     check_axes(f_ext_axes, "f_ext_axes")
-    return LOADS_EXT.batched(robot.compiled.array, (q, qd, qdd), (False,), f_ext, f_ext_axes == "world")[0]
+    return LOADS_EXT.call(robot, (q, qd, qdd), (False,), f_ext, f_ext_axes == "world")[0]

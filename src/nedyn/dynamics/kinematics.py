@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from nedyn.dynamics.batch import Kernel
+from nedyn.dynamics.batch import Kernel, check_robot
 from nedyn.dynamics.inverse import check_axes
 from nedyn.kernels import rne
 from nedyn.renamed import refuses
@@ -16,7 +16,7 @@ from nedyn.renamed import refuses
 if TYPE_CHECKING:
     from nedyn.model.robot import Robot
 
-KINEMATICS = Kernel(rne.KINEMATICS)      # per body: rotation, position, w, wd, v, a, a_c (27 numbers)
+KINEMATICS = Kernel(rne.KINEMATICS, ((),))      # per body: rotation, position, w, wd, v, a, a_c (27 numbers)
 
 
 @refuses(link="frame")
@@ -32,12 +32,12 @@ def external_wrench(robot: Robot, force: ArrayLike = (0.0, 0.0, 0.0), moment: Ar
     wrench is about the body's origin in world or body axes, which this function does not
     know, so give the body and ``point`` (the frame's origin, e.g. from :func:`frame_pose`).
     """
-    index = robot.n - 1 if frame is None else _wrench_body(robot, frame)
+    index = len(check_robot(robot).bodies) - 1 if frame is None else _wrench_body(robot, frame)
     force = np.asarray(force, dtype=float).reshape(3)
     moment = np.asarray(moment, dtype=float).reshape(3)
     if point is not None:
         moment = moment + np.cross(np.asarray(point, dtype=float).reshape(3), force)
-    out = np.zeros((robot.n, 6))
+    out = np.zeros((len(robot.bodies), 6))         # a row per body (the tree's, mimic joints' bodies included)
     out[index] = np.concatenate([force, moment])
     return out
 
@@ -94,12 +94,12 @@ def link_kinematics(robot: Robot, q: ArrayLike, qd: ArrayLike | None = None, qdd
     the axes of the vectors.  Returns a :class:`LinkKinematics`.
     """
     check_axes(axes)
-    n = robot.n
+    n = check_robot(robot).n
     qd = np.zeros(n) if qd is None else qd
     qdd = np.zeros(n) if qdd is None else qdd
     out = KINEMATICS.fast(robot, q, qd, qdd)
-    batch = out.shape[:-2]
-    rot = out[..., 0:9].reshape(batch + (n, 3, 3))
+    batch, bodies = out.shape[:-2], out.shape[-2]
+    rot = out[..., 0:9].reshape(batch + (bodies, 3, 3))
 
     def turned(v: np.ndarray) -> np.ndarray:      # body-frame vectors into the requested axes
         return np.einsum("...ij,...j->...i", rot, v) if axes == "world" else v
@@ -125,7 +125,7 @@ def frame_pose(robot: Robot, q: ArrayLike, frame: int | str | None = None) -> ND
     default: ``tool``, else the last body); see :meth:`nedyn.Robot.frame`.
 
     The homogeneous transform world <- frame, its translation in m."""
-    fr = robot.frame(frame)
+    fr = check_robot(robot).frame(frame)
     poses = body_poses(robot, q)
     fixed = np.asarray(fr.transform, dtype=float)
     if fr.body < 0:

@@ -17,7 +17,7 @@ from nedyn.renamed import RENAMED, refuse
 if TYPE_CHECKING:
     from nedyn.model.robot import Robot
 
-LOADS = Kernel(rne_lanes.LOADS)      # tau and the joint wrenches (n, 6), world or joint axes
+LOADS = Kernel(rne_lanes.LOADS, ((0,), ()))      # tau and the joint wrenches (bodies, 6), world or joint axes
 
 
 @dataclass(frozen=True, eq=False)
@@ -78,6 +78,8 @@ def joint_loads(robot: Robot, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, f_ext
     Parameters are those of :func:`inverse_dynamics`; ``axes`` picks the axes of the result
     ("world": base coordinates; "local": joint i's frame).  Returns a :class:`JointLoads`.
     For the planar arm in world coordinates the moment is (0, 0, tau_i), as in the lecture.
+    With mimic joints ``tau`` is the coordinates' (n) and the wrenches are every joint's of the
+    tree (``len(robot.bodies)``), the followers' included.
     """
     if frame is not RENAMED or f_ext_frame is not RENAMED:     # keywords of their own, not a wrapper (nedyn.renamed)
         refuse("joint_loads", *(("frame", "axes") if frame is not RENAMED else ("f_ext_frame", "f_ext_axes")))
@@ -87,7 +89,7 @@ def joint_loads(robot: Robot, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, f_ext
     else:
         check_axes(axes)
         check_axes(f_ext_axes, "f_ext_axes")
-        tau, loads = LOADS_EXT.batched(robot.compiled.array, (q, qd, qdd), (world,), f_ext, f_ext_axes == "world")
+        tau, loads = LOADS_EXT.call(robot, (q, qd, qdd), (world,), f_ext, f_ext_axes == "world")
     return _record(tau, loads, axes, robot, q)
 
 

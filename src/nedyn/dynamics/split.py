@@ -17,7 +17,10 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from nedyn.dynamics.batch import check_robot
+from nedyn.dynamics.inputs import as_joint_array
 from nedyn.dynamics.inverse import inverse_dynamics
+from nedyn.dynamics.reduction import joint_friction
 from nedyn.dynamics.terms import gravity_torques, mass_matrix
 
 if TYPE_CHECKING:
@@ -65,11 +68,13 @@ def centripetal_coefficients(robot: Robot, q: ArrayLike) -> NDArray[np.float64]:
 
     Friction left out: the torque of the frictionless arm at qd = e_j, qdd = 0, minus g(q).
     """
-    q = np.asarray(q, dtype=float)
-    n = robot.n
+    n = check_robot(robot).n
+    q = as_joint_array(q, "q", n)
+    flat = q.reshape(-1, 1, n)          # a batch of any rank (up to numpy's 32 dimensions) as one
     frictionless = _frictionless(robot)
-    unit = inverse_dynamics(frictionless, q[..., None, :], np.eye(n), np.zeros(n))   # (..., j, i)
-    return np.swapaxes(unit, -1, -2) - gravity_torques(frictionless, q)[..., :, None]
+    unit = inverse_dynamics(frictionless, flat, np.eye(n), np.zeros(n))   # (count, j, i)
+    h = np.swapaxes(unit, -1, -2) - gravity_torques(frictionless, flat[:, 0])[..., :, None]
+    return h.reshape(q.shape[:-1] + (n, n))
 
 
 def torque_terms(robot: Robot, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> TorqueTerms:
@@ -94,9 +99,7 @@ def torque_terms(robot: Robot, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> T
     velocity = inverse_dynamics(frictionless, q, qd, np.zeros(robot.n)) - gravity_torques(frictionless, q)
     centripetal = np.einsum("...ij,...j->...i", centripetal_coefficients(robot, q), qd * qd)
     inertial = np.einsum("...ij,...j->...i", mass_matrix(robot, q), qdd)
-    viscous = np.array([b.viscous for b in robot.bodies])
-    coulomb = np.array([b.coulomb for b in robot.bodies])
-    friction = viscous * qd + coulomb * np.sign(qd)
+    friction = joint_friction(robot, qd)
     parts = (inertial, centripetal, velocity - centripetal, gravity, friction)
     return TorqueTerms(*(np.array(np.broadcast_to(p, total.shape)) for p in parts))
 

@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from nedyn.dynamics.batch import Kernel
+from nedyn.dynamics.batch import Kernel, check_robot
 from nedyn.dynamics.inputs import as_joint_array
 from nedyn.dynamics.inverse import inverse_dynamics
 from nedyn.dynamics.kinematics import frame_pose, link_kinematics
@@ -26,9 +26,9 @@ from nedyn.kernels import coriolis, crba
 if TYPE_CHECKING:
     from nedyn.model.robot import Robot
 
-MASS_MATRIX = Kernel(crba.MASS_MATRIX)
-CORIOLIS = Kernel(coriolis.CORIOLIS)
-ENERGIES = Kernel(coriolis.ENERGIES)
+MASS_MATRIX = Kernel(crba.MASS_MATRIX, ((0, 1),))
+CORIOLIS = Kernel(coriolis.CORIOLIS, ((0, 1),))
+ENERGIES = Kernel(coriolis.ENERGIES, ((),))
 
 
 def mass_matrix(robot: Robot, q: ArrayLike) -> NDArray[np.float64]:
@@ -68,7 +68,7 @@ def coriolis_matrix(robot: Robot, q: ArrayLike, qd: ArrayLike) -> NDArray[np.flo
 
 def gravity_torques(robot: Robot, q: ArrayLike) -> NDArray[np.float64]:
     """Joint torques g(q) that hold the arm still against gravity (N m, N), shape (..., n)."""
-    zero = np.zeros(robot.n)
+    zero = np.zeros(check_robot(robot).n)
     return inverse_dynamics(robot, q, zero, zero)
 
 
@@ -78,7 +78,7 @@ def nonlinear_effects(robot: Robot, q: ArrayLike, qd: ArrayLike) -> NDArray[np.f
     That is ``inverse_dynamics(robot, q, qd, 0)``; for a frictionless model it equals
     Pinocchio's ``nonLinearEffects``.
     """
-    return inverse_dynamics(robot, q, qd, np.zeros(robot.n))
+    return inverse_dynamics(robot, q, qd, np.zeros(check_robot(robot).n))
 
 
 def _energies(robot: Robot, q: ArrayLike, qd: ArrayLike) -> NDArray[np.float64]:
@@ -92,7 +92,7 @@ def kinetic_energy(robot: Robot, q: ArrayLike, qd: ArrayLike) -> NDArray[np.floa
 
 def potential_energy(robot: Robot, q: ArrayLike) -> NDArray[np.float64]:
     """Gravitational potential energy -sum m_i g . c_i (J), zero with every centre of mass at the world origin."""
-    q = as_joint_array(q, "q", robot.n)
+    q = as_joint_array(q, "q", check_robot(robot).n)
     return _energies(robot, q, np.zeros(robot.n))[..., 1]
 
 
@@ -115,11 +115,11 @@ def jacobian(robot: Robot, q: ArrayLike, frame: int | str | None = None) -> NDAr
         ``LOCAL_WORLD_ALIGNED`` convention.  Columns of joints that do not move the frame are zero.
         The pose itself is :func:`nedyn.frame_pose`.
     """
-    fr = robot.frame(frame)
+    fr = check_robot(robot).frame(frame)
     q = as_joint_array(q, "q", robot.n)
     kin = link_kinematics(robot, q, axes="local")
     origin = frame_pose(robot, q, frame)[..., :3, 3]
-    out = np.zeros(q.shape[:-1] + (6, robot.n))
+    out = np.zeros(q.shape[:-1] + (6, len(robot.bodies)))      # a column per joint of the tree
     j = fr.body
     while j >= 0:
         body = robot.bodies[j]
@@ -130,4 +130,5 @@ def jacobian(robot: Robot, q: ArrayLike, frame: int | str | None = None) -> NDAr
         else:
             out[..., 0:3, j] = axis
         j = body.parent
-    return out
+    reduction = robot.compiled.reduction
+    return out if reduction is None else out @ reduction.matrix       # J G: the coordinates' columns

@@ -19,6 +19,7 @@ import scipy.linalg
 import scipy.optimize
 
 from nedyn import checks
+from nedyn.dynamics.reduction import independent_only
 from nedyn.identification.base_parameters import payload_rank
 from nedyn.kernels import regressor as _k
 from nedyn.renamed import refuses
@@ -191,6 +192,7 @@ def excitation_trajectory(robot: Robot, duration: float, harmonics: int = 5, see
     FourierTrajectory
         At rest (qd = qdd = 0) at t = 0 and at every multiple of the period.
     """
+    independent_only(robot, "excitation_trajectory")
     duration, harmonics, period, margin, iterations, samples = _check_arguments(
         duration, harmonics, period, margin, iterations, samples)
     index = robot.attachment(frame)[0]     # a frame's name excites the body it is fixed to

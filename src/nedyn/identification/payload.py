@@ -28,6 +28,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from nedyn import checks
+from nedyn.dynamics.reduction import independent_only
 from nedyn.identification import consistency as cs
 from nedyn.identification import guards
 from nedyn.identification.base_parameters import payload_directions, visible_subspace
@@ -141,6 +142,7 @@ def identify_payload(robot: Robot, t: ArrayLike | Log, q: ArrayLike | None = Non
         Bad arrays; joint positions outside the model's limits (a log in degrees); no torque
         signal; no motion; a motion that does not excite the payload at all.
     """
+    independent_only(robot, "identify_payload")
     notes: list[str] = []
     smoothing = checks.positive(smoothing, "smoothing", unit="seconds")
     max_condition = checks.positive(max_condition, "max_condition", allow_inf=True)

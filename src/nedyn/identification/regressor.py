@@ -22,7 +22,7 @@ if TYPE_CHECKING:
     from nedyn.model.robot import Robot
 
 PARAMETERS = ("m", "mx", "my", "mz", "ixx", "ixy", "iyy", "ixz", "iyz", "izz")
-REGRESSOR = Kernel(_k.REGRESSOR)
+REGRESSOR = Kernel(_k.REGRESSOR, ((0,),))      # rows per joint (G^T Y with mimic joints), columns per body
 # (row, col) of the inertia entries 4..9 in the 3x3 matrix
 INERTIA_INDEX = ((0, 0), (0, 1), (1, 1), (0, 2), (1, 2), (2, 2))
 
@@ -82,7 +82,8 @@ def inertial_parameters(robot: Robot, friction: bool = False) -> NDArray[np.floa
 
 def parameter_names(robot: Robot, friction: bool = False) -> list[str]:
     """Names of the entries of :func:`inertial_parameters`: ``m1, mx1, ..., izz1, m2, ...`` (1-based body index)."""
-    names = [f"{p}{j}" for j in range(1, robot.n + 1) for p in PARAMETERS]
+    count = len(robot.bodies)       # parameters are per body (and per joint of the tree), mimic joints included
+    names = [f"{p}{j}" for j in range(1, count + 1) for p in PARAMETERS]
     if friction:
-        names += [f"fv{i}" for i in range(1, robot.n + 1)] + [f"fc{i}" for i in range(1, robot.n + 1)]
+        names += [f"fv{i}" for i in range(1, count + 1)] + [f"fc{i}" for i in range(1, count + 1)]
     return names

@@ -124,7 +124,7 @@ def _format(path, format):
 
 
 def _degrees(log, robot):
-    revolute = np.array([b.joint_type == "revolute" for b in robot.bodies])
+    revolute = np.array([b.joint_type == "revolute" for b in robot.joints])     # the columns are the coordinates
     scale = np.where(revolute, np.pi / 180.0, 1.0)
     changed = {k: getattr(log, k) * scale for k in ("q", "qd", "qdd") if getattr(log, k) is not None}
     which = ", ".join(j for j, r in zip(robot.joint_names, revolute, strict=True) if r)

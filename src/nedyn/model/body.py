@@ -1,4 +1,5 @@
-"""One rigid body and its joint (:class:`Body`), and named frames fixed to bodies (:class:`Frame`).
+"""One rigid body and its joint (:class:`Body`), named frames fixed to bodies (:class:`Frame`), and
+joints that follow others (:class:`Mimic`).
 
 Body ``i`` is joined to its parent ``parent[i]`` (``-1``: the fixed base) by joint ``i``.
 Body ``i``'s frame is joint ``i``'s frame: at ``q = 0`` it sits at ``translation`` with
@@ -165,3 +166,41 @@ class Frame:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "transform", _array(self.transform, (4, 4), f"frame '{self.name}': transform"))
+
+
+@dataclass(frozen=True, eq=False)
+class Mimic:
+    """A joint that follows another one: ``q[joint] = multiplier * q[leader] + offset`` (URDF's ``<mimic>``).
+
+    A :class:`nedyn.Robot` given mimic joints (``mimic=``; ``nedyn.from_urdf(..., mimic="constrain")``) is
+    the constrained system: its coordinates ``q`` are the other (independent) joints.
+
+    Parameters
+    ----------
+    joint : str
+        Name of the following joint.
+    leader : str
+        Name of the joint it follows (itself no mimic joint).
+    multiplier : float
+        Dimensionless for joints of one kind (rad/rad, m/m); m/rad or rad/m otherwise.
+    offset : float
+        rad for a revolute following joint, m for a prismatic one.
+    """
+
+    joint: str
+    leader: str
+    multiplier: float = 1.0
+    offset: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name in ("joint", "leader"):
+            if not isinstance(getattr(self, name), str):
+                raise ModelError(f"mimic {name}: expected a joint name, got {type(getattr(self, name)).__name__}")
+        who = f"mimic joint '{self.joint}'"
+        for name in ("multiplier", "offset"):
+            value = _scalar(getattr(self, name), f"{who}: {name}")
+            if is_symbolic(value) or not np.isfinite(value):
+                raise ModelError(f"{who}: {name} must be a finite number, got {value}")
+            object.__setattr__(self, name, value)
+        if self.joint == self.leader:
+            raise ModelError(f"{who}: follows itself")

@@ -22,6 +22,29 @@ REVOLUTE, REVOLUTE_X, REVOLUTE_Y, REVOLUTE_Z, PRISMATIC = 0, 1, 2, 3, 4
 
 
 
+class Reduction:
+    """The joint values of a kinematic tree from the coordinates of a constrained robot (mimic joints).
+
+    ``q_tree = matrix @ q + offset``; rates and accelerations map by ``matrix`` alone (the
+    constraint is linear with constant coefficients), and joint-space results come back by its
+    transpose: ``tau = matrix.T @ tau_tree``, ``M = matrix.T @ M_tree @ matrix``.
+
+    Attributes
+    ----------
+    matrix : ndarray (n_tree, n)
+        G, the constraint's Jacobian: 1 where a tree joint is coordinate k, the multiplier where
+        it follows coordinate k (rad/rad, m/m; m/rad or rad/m between kinds), 0 elsewhere.
+    offset : ndarray (n_tree,)
+        The followers' offsets (rad or m), 0 for the independent joints.
+    """
+
+    def __init__(self, matrix: NDArray[np.float64], offset: NDArray[np.float64]) -> None:
+        matrix.setflags(write=False)
+        offset.setflags(write=False)
+        self.matrix = matrix
+        self.offset = offset
+
+
 class CompiledModel:
     """The flat array of a numeric robot that the numba kernels read, with named views.
 
@@ -29,11 +52,20 @@ class CompiledModel:
     translation in the parent's frame at q = 0, axis, parent index, kind) and inertial data
     (mass, centre of mass, inertia about it in body axes, friction, armature), in the columns
     of ``COLUMNS``; row ``n`` starts with gravity.  One array, because numba's dispatch costs
-    per argument.  The attributes below are read-only views of it, by name.
+    per argument.  The attributes below are read-only views of it, by name.  ``n`` counts the
+    bodies (the tree's joints).
+
+    ``reduction`` is None for a robot whose coordinates are the tree's joints; for a robot with
+    mimic joints it maps its coordinates to the tree's (:class:`Reduction`), and ``array`` stays
+    the tree's.  ``lean`` is what the single-call fast path hands the kernels: ``array``, or None for
+    a constrained robot, whose coordinates the kernels do not take as they are (the fast path then
+    fails over to the call that maps them, at no cost to the others).
     """
 
-    def __init__(self, array: NDArray[np.float64]) -> None:
+    def __init__(self, array: NDArray[np.float64], reduction: Reduction | None = None) -> None:
         self.array = array
+        self.reduction = reduction
+        self.lean = array if reduction is None else None
 
     @property
     def n(self) -> int:

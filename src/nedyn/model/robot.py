@@ -16,8 +16,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from nedyn.errors import ModelError
-from nedyn.model.body import Body, Frame
-from nedyn.model.compiled import COLUMNS, N_COLS, CompiledModel, joint_kind
+from nedyn.model.body import Body, Frame, Mimic
+from nedyn.model.compiled import COLUMNS, N_COLS, CompiledModel, Reduction, joint_kind
 from nedyn.model.spatial import combine_rigid, is_symbolic
 from nedyn.model.values import array as _array
 from nedyn.model.values import refuse_non_numbers
@@ -41,12 +41,18 @@ class Robot:
     name : str
     frames : sequence of Frame
         Extra named frames; ``tool`` (when present) is the end-effector.
+    mimic : sequence of Mimic
+        Joints that follow others (the constrained system): the robot's coordinates ``q`` are then
+        the other joints, ``n`` counts them, and every numeric function maps them to the tree's
+        joints (``q_tree = G q + offset``) and its joint-space results back (``G^T tau``,
+        ``G^T M G``).  ``bodies`` stays the whole tree.
     """
 
     bodies: tuple[Body, ...]
     gravity: np.ndarray = field(default_factory=lambda: np.array([0.0, 0.0, -9.81]))
     name: str = "robot"
     frames: tuple[Frame, ...] = ()
+    mimic: tuple[Mimic, ...] = ()
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str):
@@ -76,16 +82,24 @@ class Robot:
             if not -1 <= frame.body < len(bodies):
                 raise ModelError(f"frame '{frame.name}': body index {frame.body} out of range")
         object.__setattr__(self, "frames", frames)
+        object.__setattr__(self, "mimic", _checked_mimic(self.mimic, bodies, self.name))
 
     # --- read-only views ------------------------------------------------------------
     @property
     def n(self) -> int:
-        """Number of joints (degrees of freedom)."""
-        return len(self.bodies)
+        """Number of coordinates (degrees of freedom): the joints, less the mimic joints that follow others."""
+        return len(self.bodies) - len(self.mimic)
+
+    @functools.cached_property
+    def joints(self) -> tuple[Body, ...]:
+        """The bodies whose joints are the coordinates, in the order of ``q``: ``bodies`` unless joints mimic others."""
+        following = {m.joint for m in self.mimic}
+        return tuple(b for b in self.bodies if b.joint not in following)
 
     @property
     def joint_names(self) -> list[str]:
-        return [b.joint for b in self.bodies]
+        """The coordinates' joint names, in the order of ``q``."""
+        return [b.joint for b in self.joints]
 
     @property
     def body_names(self) -> list[str]:
@@ -97,19 +111,20 @@ class Robot:
 
     @property
     def lower(self) -> NDArray[np.float64]:
-        return np.array([b.lower for b in self.bodies])
+        """(n,) position limits of the coordinates (rad, m), and ``upper``, ``velocity_limit``, ``effort_limit``."""
+        return np.array([b.lower for b in self.joints])
 
     @property
     def upper(self) -> NDArray[np.float64]:
-        return np.array([b.upper for b in self.bodies])
+        return np.array([b.upper for b in self.joints])
 
     @property
     def velocity_limit(self) -> NDArray[np.float64]:
-        return np.array([b.velocity_limit for b in self.bodies])
+        return np.array([b.velocity_limit for b in self.joints])
 
     @property
     def effort_limit(self) -> NDArray[np.float64]:
-        return np.array([b.effort_limit for b in self.bodies])
+        return np.array([b.effort_limit for b in self.joints])
 
     @property
     def is_symbolic(self) -> bool:
@@ -118,16 +133,19 @@ class Robot:
                    if f.name not in ("name", "joint", "parent", "joint_type")) or is_symbolic(self.gravity)
 
     def __repr__(self) -> str:
-        kinds = "".join("R" if b.joint_type == "revolute" else "P" for b in self.bodies)
-        return f"Robot(name={self.name!r}, n={self.n}, joints={kinds})"
+        kinds = "".join("R" if b.joint_type == "revolute" else "P" for b in self.joints)
+        mimic = f", mimic={len(self.mimic)}" if self.mimic else ""
+        return f"Robot(name={self.name!r}, n={self.n}, joints={kinds}{mimic})"
 
     # --- lookups ----------------------------------------------------------------------
     def body_index(self, key: int | str) -> int:
         """Index of a body given its index, body name or joint name."""
+        _refuse_boolean(key)
+        count = len(self.bodies)
         if isinstance(key, (int, np.integer)):
-            if not -self.n <= key < self.n:
-                raise ModelError(f"robot '{self.name}': body index {key} out of range for {self.n} bodies")
-            return int(key) % self.n
+            if not -count <= key < count:
+                raise ModelError(f"robot '{self.name}': body index {key} out of range for {count} bodies")
+            return int(key) % count
         for i, body in enumerate(self.bodies):
             if key in (body.name, body.joint):
                 return i
@@ -137,10 +155,11 @@ class Robot:
         """A frame the model keeps, or a body's own frame (by body name, joint name or index).
 
         ``None`` gives ``tool`` when defined, else the last body's origin."""
+        _refuse_boolean(name)
         if name is None:
             name = "tool"
             if not any(f.name == name for f in self.frames):
-                return Frame(self.bodies[-1].name, self.n - 1, np.eye(4))
+                return Frame(self.bodies[-1].name, len(self.bodies) - 1, np.eye(4))
         for frame in self.frames:
             if frame.name == name:
                 return frame
@@ -200,12 +219,13 @@ class Robot:
 
         ``None`` is the last body of a serial robot; on a tree (several tips) it is an error that
         lists the tips, as picking one would put a gripper's payload on a finger."""
+        _refuse_boolean(frame)
         if frame is None:
             tips = self.tips
             if len(tips) > 1:
                 raise ModelError(f"robot '{self.name}': is a tree with {len(tips)} tips ({', '.join(tips)}); "
                                  "name the body or frame with frame=")
-            return self.n - 1, np.eye(4)
+            return len(self.bodies) - 1, np.eye(4)
         if isinstance(frame, (int, np.integer)) or any(frame in (b.name, b.joint) for b in self.bodies):
             return self.body_index(frame), np.eye(4)
         for kept in self.frames:
@@ -218,16 +238,19 @@ class Robot:
 
     def with_joint_params(self, viscous: ArrayLike | None = None, coulomb: ArrayLike | None = None,
                           armature: ArrayLike | None = None) -> Robot:
-        """A copy with friction or armature set per joint (a scalar applies to every joint)."""
+        """A copy with friction or armature set per joint (a scalar applies to every joint).
+
+        One value per joint of the tree (``len(bodies)``: mimic joints included, as they have their own)."""
         bodies = list(self.bodies)
+        count = len(bodies)
         for name, values in (("viscous", viscous), ("coulomb", coulomb), ("armature", armature)):
             if values is None:
                 continue
             refuse_non_numbers(values, name)
             try:
-                values = np.broadcast_to(np.asarray(values, dtype=float), (self.n,))
+                values = np.broadcast_to(np.asarray(values, dtype=float), (count,))
             except ValueError:
-                raise ModelError(f"{name}: expected a number or one per joint ({self.n},), "
+                raise ModelError(f"{name}: expected a number or one per joint ({count},), "
                                  f"got shape {np.shape(values)}") from None
             bodies = [b.replace(**{name: float(v)}) for b, v in zip(bodies, values, strict=True)]
         return self.replace(bodies=tuple(bodies))
@@ -235,11 +258,13 @@ class Robot:
     # --- compilation ----------------------------------------------------------------------
     @functools.cached_property
     def compiled(self) -> CompiledModel:
-        """The flat arrays the kernels read (built once per robot, then cached)."""
+        """The flat arrays the kernels read (built once per robot, then cached), and the map from the
+        coordinates to the tree's joints when some joints mimic others."""
         if self.is_symbolic:
-            raise ModelError(f"robot '{self.name}': has symbolic parameters; use nedyn.symbolic, "
+            raise ModelError(f"robot '{self.name}': has symbolic parameters ({_symbols(self)}); the numeric "
+                             "functions need numbers: nedyn.symbolic.derive(robot) gives its equations of motion, "
                              "or substitute numbers first")
-        array = np.zeros((self.n + 1, N_COLS))
+        array = np.zeros((len(self.bodies) + 1, N_COLS))
         for i, b in enumerate(self.bodies):
             row = array[i]
             for name in ("rotation", "translation", "axis", "mass", "com", "inertia", "viscous", "coulomb",
@@ -250,4 +275,60 @@ class Robot:
             row[COLUMNS["joint_kind"]] = joint_kind(b)
         array[-1, :3] = np.asarray(self.gravity, dtype=float)
         array.setflags(write=False)
-        return CompiledModel(array)
+        return CompiledModel(array, self._reduction() if self.mimic else None)
+
+    def _reduction(self) -> Reduction:
+        """G and the offsets of the mimic constraint: q_tree = G q + offset."""
+        column = {b.joint: k for k, b in enumerate(self.joints)}
+        matrix, offset = np.zeros((len(self.bodies), self.n)), np.zeros(len(self.bodies))
+        rules = {m.joint: m for m in self.mimic}
+        for i, body in enumerate(self.bodies):
+            rule = rules.get(body.joint)
+            if rule is None:
+                matrix[i, column[body.joint]] = 1.0
+            else:
+                matrix[i, column[rule.leader]], offset[i] = rule.multiplier, rule.offset
+        return Reduction(matrix, offset)
+
+
+def _refuse_boolean(key: Any) -> None:
+    """ModelError for a boolean where a frame, body or joint is named (True would be body 1)."""
+    if isinstance(key, (bool, np.bool_)):
+        raise ModelError(f"frame: expected a body, joint or frame name or a body index, got the boolean {key!r}")
+
+
+def _symbols(robot: Robot) -> str:
+    """The names of a symbolic robot's symbols, for a message (their free symbols: nothing is evaluated)."""
+    import sympy
+
+    values = [robot.gravity] + [getattr(b, f.name) for b in robot.bodies for f in dataclasses.fields(Body)
+                                if f.name not in ("name", "joint", "parent", "joint_type", "inertia_check")]
+    names: set[str] = set()
+    for value in values:
+        for item in np.asarray(value, dtype=object).ravel():
+            if isinstance(item, sympy.Basic):
+                names |= {str(s) for s in item.free_symbols}
+    shown = sorted(names)
+    return ", ".join(shown[:8]) + (", ..." if len(shown) > 8 else "") if shown else "SymPy numbers"
+
+
+def _checked_mimic(mimic: Any, bodies: tuple[Body, ...], name: str) -> tuple[Mimic, ...]:
+    """The mimic rules as a tuple, each naming two joints of ``bodies``; a joint follows at most one, and
+    follows a joint that is itself independent (ModelError naming the joint otherwise)."""
+    rules = tuple(mimic)
+    joints = {b.joint for b in bodies}
+    following: set[str] = set()
+    for rule in rules:
+        if not isinstance(rule, Mimic):
+            raise ModelError(f"robot '{name}': mimic holds {type(rule).__name__}, expected nedyn.Mimic")
+        for joint in (rule.joint, rule.leader):
+            if joint not in joints:
+                raise ModelError(f"robot '{name}': mimic joint '{rule.joint}': no joint named '{joint}'")
+        if rule.joint in following:
+            raise ModelError(f"robot '{name}': mimic joint '{rule.joint}' is given two rules")
+        following.add(rule.joint)
+    for rule in rules:
+        if rule.leader in following:
+            raise ModelError(f"robot '{name}': mimic joint '{rule.joint}' follows '{rule.leader}', which itself "
+                             "follows another joint; name the joint it follows in the end")
+    return rules

@@ -1,33 +1,40 @@
 """Loading robots from URDF, safely.
 
-The XML is first read by ``defusedxml`` (entity expansion and external entities are
-refused, and syntax errors carry their line), its structure checked with line numbers,
-then interpreted by ``yourdfpy``, a maintained URDF parser.  The tree is walked depth
-first from the root with each link's child joints in name order, which is the order
-urdfdom, and therefore Pinocchio, gives the joints.  Fixed joints are merged into their
-parent body (the merged link stays reachable as a named frame); continuous joints are
-revolute without limits; mimic joints are loaded as independent joints.
+The XML is first read safely and its structure checked with line numbers
+(:mod:`nedyn.model.urdf_xml`), then interpreted by ``yourdfpy``, a maintained URDF parser.
+The tree is walked depth first from the root with each link's child joints in name order,
+which is the order urdfdom, and therefore Pinocchio, gives the joints; every link and joint
+must be reachable from the one root.  Fixed joints are merged into their parent body (the
+merged link stays reachable as a named frame); continuous joints are revolute without limits.
+
+Mimic joints (``<mimic joint="j" multiplier="k" offset="c"/>``) are loaded as independent joints
+by default, as Pinocchio does, with a :class:`nedyn.ModelWarning` naming each; ``mimic="constrain"``
+gives the constrained model (:class:`nedyn.Mimic`: the coordinates are the independent joints).
+
+A link with zero mass contributes nothing, not even an inertia it declares (Pinocchio keeps such
+an inertia): a :class:`nedyn.ModelWarning` names each such link.  So does a link whose own inertia
+no rigid body has although the body it is merged into is physical.
 """
 
 from __future__ import annotations
 
 import io
 import os
-import re
+import warnings
 from dataclasses import dataclass, field
 from typing import Any, cast
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from nedyn.errors import ModelError
-from nedyn.model.body import Body, Frame
+from nedyn.errors import ModelError, ModelWarning
+from nedyn.model.body import Body, Frame, Mimic
 from nedyn.model.robot import Robot
 from nedyn.model.spatial import combine_rigid
-from nedyn.model.values import inertia_policy
+from nedyn.model.urdf_xml import MOVING, check_xml
+from nedyn.model.values import inertia_policy, inertia_problem
 
-_MOVING = {"revolute": "revolute", "continuous": "revolute", "prismatic": "prismatic"}
-_SUPPORTED = set(_MOVING) | {"fixed"}
+MIMIC = ("independent", "constrain")
 
 
 def _read_source(path_or_xml):
@@ -42,131 +49,6 @@ def _read_source(path_or_xml):
             return fh.read(), text, os.path.dirname(os.path.abspath(text))
     except OSError as exc:
         raise ModelError(f"{text}: cannot read URDF file ({exc.strerror})") from exc
-
-
-# Numeric attributes yourdfpy converts, anywhere in the tree: tag -> {attribute: allowed counts}.
-_INERTIA_KEYS = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
-_NUMERIC = {
-    "origin": {"xyz": (3,), "rpy": (3,)}, "axis": {"xyz": (3,)},
-    "limit": {k: (1,) for k in ("lower", "upper", "effort", "velocity")},
-    "dynamics": {"damping": (1,), "friction": (1,)}, "mass": {"value": (1,)},
-    "inertia": {k: (1,) for k in _INERTIA_KEYS},
-    "box": {"size": (3,)}, "cylinder": {"radius": (1,), "length": (1,)}, "capsule": {"radius": (1,), "length": (1,)},
-    "sphere": {"radius": (1,)}, "mesh": {"scale": (1, 3)}, "color": {"rgba": (4,)},
-    "mimic": {"multiplier": (1,), "offset": (1,)}, "calibration": {"rising": (1,), "falling": (1,)},
-    "safety_controller": {k: (1,) for k in ("soft_lower_limit", "soft_upper_limit", "k_position", "k_velocity")},
-}
-# A plain decimal or exponent number: no "nan", "inf", "1_000", hex or surrounding text.
-_NUMBER = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
-MAX_DEPTH = 32        # URDF needs about five levels; deeper nesting is refused, not parsed
-XINCLUDE = "http://www.w3.org/2001/XInclude"
-NEWLINE = bytes([10])
-
-
-def _parse_safely(data, label):
-    """The lxml root of ``data``: no DOCTYPE (so no entities, no external DTD), no XInclude, bounded depth."""
-    import defusedxml
-    import defusedxml.ElementTree as SafeET
-    from lxml import etree
-
-    try:
-        SafeET.fromstring(data, forbid_dtd=True, forbid_entities=True, forbid_external=True)
-    except SafeET.ParseError as exc:
-        line, col = exc.position
-        reason = exc.msg if hasattr(exc, "msg") else exc
-        raise ModelError(f"{label}:{line}:{col}: not well-formed XML ({reason})") from None
-    except defusedxml.DefusedXmlException as exc:
-        at = data.find(b"<!DOCTYPE")
-        line = f":{data.count(NEWLINE, 0, at) + 1}" if at >= 0 else ""
-        raise ModelError(f"{label}{line}: refused: the XML declares a DOCTYPE, entities or external references "
-                         f"({type(exc).__name__}); URDF files need none") from None
-    # lxml, with every network, DTD and entity feature off, only to learn the line of each element
-    parser = etree.XMLParser(resolve_entities=False, no_network=True, load_dtd=False, huge_tree=False)
-    try:
-        root = etree.fromstring(data, parser=parser)
-    except etree.XMLSyntaxError as exc:
-        if "depth" in str(exc.msg).lower():          # libxml2 stops at 256 levels, before our own check can
-            raise ModelError(f"{label}:{exc.lineno}: elements are nested more than 256 deep "
-                             f"(at most {MAX_DEPTH}; URDF needs about five)") from None
-        raise ModelError(f"{label}:{exc.lineno}: not a URDF lxml can read ({exc.msg})") from None
-    stack = [(root, 1)]
-    while stack:
-        el, depth = stack.pop()
-        if isinstance(el.tag, str) and etree.QName(el).namespace == XINCLUDE:
-            raise ModelError(f"{label}:{el.sourceline}: refused: <{etree.QName(el).localname}> is an XInclude; "
-                             "URDF files include nothing")
-        if depth > MAX_DEPTH:
-            raise ModelError(f"{label}:{el.sourceline}: element <{el.tag}> is nested {depth} deep "
-                             f"(at most {MAX_DEPTH}; URDF needs about five)")
-        stack.extend((child, depth + 1) for child in el)
-    return root
-
-
-def _check_numbers(root, label):
-    """Every numeric attribute is plain, finite numbers, so no later conversion fails; <inertia> has all six."""
-    for el in root.iter(*_NUMERIC):
-        where = f"{label}:{el.sourceline}: <{el.tag}>"
-        if el.tag == "inertia":
-            missing = [k for k in _INERTIA_KEYS if el.get(k) is None]
-            if missing:
-                raise ModelError(f"{where} lacks {', '.join(missing)}: all six of {' '.join(_INERTIA_KEYS)} "
-                                 "are required (kg m^2)")
-        for attr, counts in _NUMERIC[el.tag].items():
-            text = el.get(attr)
-            if text is None:
-                continue
-            parts = text.split()
-            if len(parts) not in counts or not all(_NUMBER.fullmatch(p) for p in parts):
-                need = " or ".join(str(c) for c in counts)
-                raise ModelError(f"{where} {attr}={text[:60]!r}: expected {need} plain number{'s' * (need != '1')}")
-            if not all(np.isfinite(float(p)) for p in parts):
-                raise ModelError(f"{where} {attr}={text[:60]!r}: numbers must be finite")
-
-
-def _check_xml(data, label):
-    """Parse safely and check the elements nedyn needs; return {(tag, name): line} for joints and links."""
-    from lxml import etree
-
-    root = _parse_safely(data, label)
-    if etree.QName(root).localname != "robot":
-        raise ModelError(f"{label}:{root.sourceline}: the root element is <{root.tag}>, expected <robot>")
-    _check_numbers(root, label)
-    lines = {}
-    for el in root:
-        if not isinstance(el.tag, str):
-            continue
-        tag = etree.QName(el).localname
-        if tag not in ("link", "joint"):
-            continue
-        name = el.get("name")
-        if not name:
-            raise ModelError(f"{label}:{el.sourceline}: <{tag}> without a name attribute")
-        if (tag, name) in lines:
-            raise ModelError(f"{label}:{el.sourceline}: <{tag}> name '{name}' is used twice "
-                             f"(first at line {lines[(tag, name)]})")
-        lines[(tag, name)] = el.sourceline
-        if tag == "joint":
-            _check_joint(el, name, label)
-        elif tag == "link":
-            inertial = el.find("inertial")
-            if inertial is not None and (inertial.find("mass") is None or inertial.find("mass").get("value") is None):
-                raise ModelError(f"{label}:{inertial.sourceline}: link '{name}': <inertial> without <mass value=...>")
-    if not any(tag == "link" for tag, _ in lines):
-        raise ModelError(f"{label}:{root.sourceline}: the robot has no <link>")
-    return lines
-
-
-def _check_joint(el, name, label):
-    for child in ("parent", "child"):
-        sub = el.find(child)
-        if sub is None or not sub.get("link"):
-            raise ModelError(f"{label}:{el.sourceline}: joint '{name}' has no <{child} link=...>")
-    jtype = el.get("type")
-    if jtype is None:
-        raise ModelError(f"{label}:{el.sourceline}: joint '{name}' has no type attribute")
-    if jtype not in _SUPPORTED:
-        raise ModelError(f"{label}:{el.sourceline}: joint '{name}': joint type '{jtype}' is not supported"
-                         " (nedyn models fixed-base trees of revolute, continuous, prismatic and fixed joints)")
 
 
 def _load_yourdfpy(data, label):
@@ -194,15 +76,24 @@ class _BodyDraft:
     mass: float = 0.0
     com: np.ndarray = field(default_factory=lambda: np.zeros(3))
     inertia: np.ndarray = field(default_factory=lambda: np.zeros((3, 3)))
+    odd: list[tuple[str, str]] = field(default_factory=list)      # (link, the rule its own inertia breaks)
 
-    def add_link(self, link, pose):
-        """Merge ``link``'s inertial, whose link frame has ``pose`` in this body's frame."""
+    def add_link(self, link, pose, where):
+        """Merge ``link``'s inertial, whose link frame has ``pose`` in this body's frame (``where``: file:line)."""
         inertial = link.inertial
+        inertia = None if inertial is None or inertial.inertia is None else np.asarray(inertial.inertia, dtype=float)
         if inertial is None or not inertial.mass:
+            if inertia is not None and np.any(inertia != 0):
+                warnings.warn(f"{where}: link '{link.name}': mass 0 with a nonzero inertia, which is left out "
+                              "(nedyn: a body without mass has no inertia; Pinocchio keeps it)",
+                              ModelWarning, stacklevel=4)
             return
+        inertia = np.zeros((3, 3)) if inertia is None else inertia
+        problem = inertia_problem(inertia) if np.all(np.isfinite(inertia)) else None
+        if problem is not None:
+            self.odd.append((link.name, problem))
         local = pose @ _pose(inertial.origin)
         rot = local[:3, :3]
-        inertia = np.zeros((3, 3)) if inertial.inertia is None else np.asarray(inertial.inertia, dtype=float)
         self.mass, self.com, self.inertia = combine_rigid(
             self.mass, self.com, self.inertia, float(inertial.mass), local[:3, 3], rot @ inertia @ rot.T)
 
@@ -222,7 +113,7 @@ def _joint_fields(joint, parent, pose, joint_dynamics):
     velocity = _float(limit.velocity, 0.0) if limit is not None else 0.0
     effort = _float(limit.effort, 0.0) if limit is not None else 0.0
     return dict(
-        name=joint.child, joint=joint.name, parent=parent, joint_type=_MOVING[joint.type],
+        name=joint.child, joint=joint.name, parent=parent, joint_type=MOVING[joint.type],
         axis=(1.0, 0.0, 0.0) if joint.axis is None else joint.axis,
         rotation=pose[:3, :3], translation=pose[:3, 3],
         lower=_float(limit.lower, -np.inf) if bounded else -np.inf,
@@ -235,7 +126,7 @@ def _joint_fields(joint, parent, pose, joint_dynamics):
 
 def from_urdf(path_or_xml: str | bytes | os.PathLike[str], name: str | None = None,
               gravity: ArrayLike = (0.0, 0.0, -9.81), inertia_check: str | None = None,
-              joint_dynamics: bool = True) -> Robot:
+              joint_dynamics: bool = True, mimic: str | None = None) -> Robot:
     """A robot from a URDF file path or an XML string.
 
     Parameters
@@ -256,6 +147,13 @@ def from_urdf(path_or_xml: str | bytes | os.PathLike[str], name: str | None = No
         friction, which :func:`nedyn.inverse_dynamics` adds to the torque (Pinocchio's
         ``rnea`` leaves them out).  False: ``<dynamics>`` is ignored (a frictionless model,
         as Pinocchio's ``rnea`` computes).
+    mimic : {"independent", "constrain"} or None
+        Joints with ``<mimic>``: ``"independent"`` loads each as a degree of freedom of its own (as
+        Pinocchio does by default; wrong for forward dynamics and simulation of a gripper whose
+        fingers are geared together); ``"constrain"`` gives the constrained model, whose
+        coordinates are the independent joints (``q_m = multiplier q_l + offset``; see
+        :class:`nedyn.Mimic`).  None (the default): ``"independent"`` with a
+        :class:`nedyn.ModelWarning` naming each mimic joint.
 
     Returns
     -------
@@ -268,15 +166,35 @@ def from_urdf(path_or_xml: str | bytes | os.PathLike[str], name: str | None = No
         Not XML, a DOCTYPE (and so any entity or external DTD) or an XInclude present,
         nesting deeper than 32 levels, a number that is not a plain finite number, an
         ``<inertia>`` without all six values, required elements missing, a link or joint
-        name used twice, an unsupported joint type, a link with two parents or a loop, or
-        non-physical inertial parameters; the message gives the file, line and element.
-        Meshes and other files a URDF names are never opened.
+        name used twice, an unsupported joint type, a link with two parents, a loop, links
+        not reachable from the root, a mimic joint following what is not a moving joint
+        (with ``mimic="constrain"``), or non-physical inertial parameters; the message gives
+        the file, line and element.  Meshes and other files a URDF names are never opened.
     """
     inertia_check = inertia_policy(inertia_check)
+    if mimic is not None and mimic not in MIMIC:
+        raise ModelError(f"mimic: expected 'independent' or 'constrain' (or None), got {mimic!r}")
     data, label, _ = _read_source(path_or_xml)
-    lines = _check_xml(data, label)
+    lines, data = check_xml(data, label)
     model = _load_yourdfpy(data, label)
     links = {link.name: link for link in model.links}
+    root, children = _tree(model, links, lines, label)
+    drafts, frames = _walk(root, children, links, joint_dynamics, lines, label)
+    bodies = [_body(draft, inertia_check, lines, label) for draft in drafts]
+    if not bodies:
+        raise ModelError(f"{label}: the robot has no moving joints")
+    rules = _mimic_rules(model, bodies, mimic, lines, label)
+    # Robot checks and converts gravity as given (its field is typed as what it stores)
+    try:
+        return Robot(bodies=tuple(bodies), gravity=cast(np.ndarray, gravity), name=name or model.name or "robot",
+                     frames=tuple(frames), mimic=rules)
+    except ModelError as exc:
+        raise ModelError(f"{label}: {exc}") from None
+
+
+def _tree(model: Any, links: dict[str, Any], lines: dict[Any, int], label: str) -> tuple[str, dict[str, list[Any]]]:
+    """(the root link, {link: its child joints}); ModelError for a joint naming an undefined link, a link with
+    two parents, other than one root, or links and joints the root does not reach (a loop beside the tree)."""
     children: dict[str, list[Any]] = {}             # link -> its child joints (yourdfpy's)
     parent_of: dict[str, Any] = {}                  # link -> the joint that reaches it
     for joint in model.joints:
@@ -293,11 +211,27 @@ def from_urdf(path_or_xml: str | bytes | os.PathLike[str], name: str | None = No
     if len(roots) != 1:
         detail = "none (the joints form a loop)" if not roots else ", ".join(roots)
         raise ModelError(f"{label}: a URDF tree has exactly one root link; found {detail}")
+    reached, todo = {roots[0]}, [roots[0]]
+    while todo:
+        for joint in children.get(todo.pop(), []):
+            if joint.child not in reached:
+                reached.add(joint.child)
+                todo.append(joint.child)
+    lost = [ln for ln in links if ln not in reached]
+    if lost:
+        joints = [j.name for j in model.joints if j.child not in reached]
+        raise ModelError(f"{label}: links {', '.join(lost)} and joints {', '.join(joints)} are not reachable from "
+                         f"the root link '{roots[0]}' (their joints form a loop); every link must hang from the root")
+    return roots[0], children
 
+
+def _walk(root: str, children: dict[str, list[Any]], links: dict[str, Any], joint_dynamics: bool,
+          lines: dict[Any, int], label: str) -> tuple[list[_BodyDraft], list[Frame]]:
+    """Body drafts (fixed links merged in) and a frame per link, walking the tree depth first from ``root``."""
     drafts: list[_BodyDraft] = []
     frames: list[Frame] = []
     # pre-order walk; each entry: (joint reaching the link or None, link, body it hangs from, pose there)
-    stack = [(None, roots[0], -1, np.eye(4))]
+    stack = [(None, root, -1, np.eye(4))]
     while stack:
         joint, link_name, body, pose = stack.pop()
         if joint is not None and joint.type != "fixed":
@@ -305,20 +239,49 @@ def from_urdf(path_or_xml: str | bytes | os.PathLike[str], name: str | None = No
             body, pose = len(drafts) - 1, np.eye(4)
         frames.append(Frame(link_name, body, pose))
         if body >= 0:
-            drafts[body].add_link(links[link_name], pose)
+            drafts[body].add_link(links[link_name], pose, f"{label}:{lines.get(('link', link_name), '?')}")
         # pushed in reverse, so that child joints are visited in name order
         for child in sorted(children.get(link_name, []), key=lambda j: j.name, reverse=True):
             stack.append((child, child.child, body, pose @ _pose(child.origin)))
-    bodies = []
-    for draft in drafts:
-        line = lines.get(("joint", draft.fields["joint"]), "?")
-        try:
-            bodies.append(Body(mass=draft.mass, com=draft.com, inertia=draft.inertia, inertia_check=inertia_check,
-                               **draft.fields))
-        except ModelError as exc:
-            raise ModelError(f"{label}:{line}: {exc}") from None
-    if not bodies:
-        raise ModelError(f"{label}: the robot has no moving joints")
-    # Robot checks and converts gravity as given (its field is typed as what it stores)
-    return Robot(bodies=tuple(bodies), gravity=cast(np.ndarray, gravity), name=name or model.name or "robot",
-                 frames=tuple(frames))
+    return drafts, frames
+
+
+def _body(draft, inertia_check, lines, label):
+    """The Body of a draft; a ModelWarning for each merged link whose own inertia no rigid body has when the
+    merged body's inertia is physical (the link is kept, merged)."""
+    line = lines.get(("joint", draft.fields["joint"]), "?")
+    try:
+        body = Body(mass=draft.mass, com=draft.com, inertia=draft.inertia, inertia_check=inertia_check,
+                    **draft.fields)
+    except ModelError as exc:
+        raise ModelError(f"{label}:{line}: {exc}") from None
+    if inertia_problem(body.inertia) is None:
+        for link, problem in draft.odd:
+            warnings.warn(f"{label}:{lines.get(('link', link), '?')}: link '{link}': its own {problem}; merged with "
+                          f"the links fixed to it into body '{body.name}', whose inertia is physical: loaded",
+                          ModelWarning, stacklevel=3)
+    return body
+
+
+def _mimic_rules(model, bodies, mode, lines, label):
+    """The Mimic rules of the moving joints with <mimic> (``mode="constrain"``); otherwise none, with a
+    ModelWarning naming each such joint unless ``mode`` is ``"independent"``."""
+    moving = {b.joint for b in bodies}
+    rules = []
+    for joint in model.joints:
+        if joint.mimic is None or joint.name not in moving:       # a fixed joint follows nothing
+            continue
+        where = f"{label}:{lines.get(('joint', joint.name), '?')}"
+        leader, multiplier, offset = joint.mimic.joint, float(joint.mimic.multiplier), float(joint.mimic.offset)
+        if mode != "constrain":
+            if mode is None:
+                warnings.warn(f"{where}: joint '{joint.name}' mimics '{leader}' (q = {multiplier:g} q_{leader} + "
+                              f"{offset:g}) but is loaded as an independent joint, a degree of freedom of its own; "
+                              "from_urdf(..., mimic='constrain') gives the constrained model "
+                              "(mimic='independent': this one, without this warning)", ModelWarning, stacklevel=3)
+            continue
+        if leader not in moving:
+            raise ModelError(f"{where}: joint '{joint.name}' mimics '{leader}', which is not a moving joint "
+                             "of the robot")
+        rules.append(Mimic(joint.name, leader, multiplier, offset))
+    return tuple(rules)

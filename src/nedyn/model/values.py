@@ -101,14 +101,7 @@ def check_inertia(inertia: ArrayLike, who: str, rtol: float = 1e-9, policy: str 
     scale = max(float(np.max(np.abs(inertia))), 1e-300)
     if np.max(np.abs(inertia - inertia.T)) > rtol * scale + 1e-15:
         raise ModelError(f"{who}: inertia is not symmetric")
-    moments = np.linalg.eigvalsh(0.5 * (inertia + inertia.T))
-    tol = 1e-6 * scale + 1e-15
-    a, b, c = moments
-    broken = None
-    if moments[0] < -tol:
-        broken = f"inertia is not positive semi-definite (principal moments {moments})"
-    elif a + b < c - tol:
-        broken = f"inertia breaks the triangle inequality (principal moments {a:.6g} + {b:.6g} < {c:.6g})"
+    broken = inertia_problem(inertia)
     if broken is None:
         return
     if policy == "warn":
@@ -116,3 +109,19 @@ def check_inertia(inertia: ArrayLike, who: str, rtol: float = 1e-9, policy: str 
         return
     raise ModelError(f"{who}: {broken}; no rigid body has it (to load a published model knowingly, "
                      "pass inertia_check='warn')")
+
+
+def inertia_problem(inertia: ArrayLike) -> str | None:
+    """The rule a finite, symmetric inertia breaks (positive semi-definite, the triangle inequality), or None.
+
+    The tolerance is 1e-6 of the largest entry (a file's printed digits round)."""
+    inertia = np.asarray(inertia, dtype=float)
+    scale = max(float(np.max(np.abs(inertia))), 1e-300)
+    moments = np.linalg.eigvalsh(0.5 * (inertia + inertia.T))
+    tol = 1e-6 * scale + 1e-15
+    a, b, c = moments
+    if moments[0] < -tol:
+        return f"inertia is not positive semi-definite (principal moments {moments})"
+    if a + b < c - tol:
+        return f"inertia breaks the triangle inequality (principal moments {a:.6g} + {b:.6g} < {c:.6g})"
+    return None

@@ -46,7 +46,7 @@ def _frames(t, q, fps, max_frames):
 def _segments(robot):
     """Index pairs into :func:`nedyn.plotting.core.arm_points` rows (base, joint origins, tool) to draw as links."""
     pairs = [(0 if b.parent < 0 else b.parent + 1, i + 1) for i, b in enumerate(robot.bodies)]
-    pairs.append((robot.frame(None).body + 1, robot.n + 1))
+    pairs.append((robot.frame(None).body + 1, len(robot.bodies) + 1))
     return np.array(pairs)
 
 

@@ -40,7 +40,7 @@ def joint_labels(robot: Robot) -> list[str]:
 
 def joint_unit(robot: Robot, i: int, per: str = "") -> str:
     """Unit of joint ``i``'s effort (``per=""``: N m or N) or position (``per="q"``: rad or m, ``"deg"``: deg or m)."""
-    revolute = robot.bodies[i].joint_type == "revolute"
+    revolute = robot.joints[i].joint_type == "revolute"
     if per == "q":
         return "rad" if revolute else "m"
     if per == "deg":

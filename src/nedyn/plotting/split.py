@@ -55,7 +55,7 @@ def plot_torque_split(robot: Robot, t: ArrayLike, terms: TorqueTerms, title: str
             above, below = above + pos, below + neg
         ax.plot(t, terms.total[:, i], "k-", lw=1.4, label="total τ")
         ax.axhline(0.0, color="k", lw=0.5)
-        kind = "torque" if robot.bodies[i].joint_type == "revolute" else "force"
+        kind = "torque" if robot.joints[i].joint_type == "revolute" else "force"
         ax.set_ylabel(f"joint {i + 1} ({robot.joint_names[i]})\n{kind} [{joint_unit(robot, i)}]", fontsize="small")
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize="x-small", loc="upper left", bbox_to_anchor=(1.01, 1.0))

@@ -88,7 +88,7 @@ def plot_tracking_errors(results: Mapping[str, SimulationResult], title: str = "
 
 def _display(robot: Robot | None, n: int, degrees: bool) -> list[tuple[float, str, str]]:
     """Per joint: (factor from SI, position unit, rate unit) for the plots."""
-    kinds = [b.joint_type for b in robot.bodies] if robot is not None else ["revolute"] * n
+    kinds = [b.joint_type for b in robot.joints] if robot is not None else ["revolute"] * n
     out = []
     for kind in kinds:
         if kind != "revolute":

@@ -46,11 +46,13 @@ def derive(robot: Robot, method: str = "newton-euler", simplify: bool | None = N
     -------
     EquationsOfMotion
     """
+    from nedyn.dynamics.reduction import independent_only
     from nedyn.model.robot import Robot
     from nedyn.symbolic import algebra, lagrange, newton_euler
 
     if not isinstance(robot, Robot):
         raise ValueError(f"robot: expected a nedyn.Robot, got {type(robot).__name__}")
+    independent_only(robot, "derive")
     if method not in METHODS:
         raise ValueError(f"method: expected 'newton-euler' or 'lagrange', got {method!r}")
     key = method
