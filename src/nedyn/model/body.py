@@ -100,10 +100,13 @@ class Body:
         set_("parent", int(self.parent))
         axis = _array(self.axis, (3,), f"{who}: axis")
         if not is_symbolic(axis):
-            length = float(np.linalg.norm(axis))
-            if not np.isfinite(length) or length < 1e-12:
+            largest = float(np.max(np.abs(axis)))
+            if not np.isfinite(largest):
+                raise ModelError(f"{who}: axis must be finite")
+            if largest == 0:
                 raise ModelError(f"{who}: axis has zero length")
-            axis = _array(axis / length, (3,), f"{who}: axis")
+            axis = axis / largest           # first, so that the squared norm of tiny components cannot underflow
+            axis = _array(axis / np.linalg.norm(axis), (3,), f"{who}: axis")
         set_("axis", axis)
         rotation = _array(self.rotation, (3, 3), f"{who}: rotation")
         if not is_symbolic(rotation):
