@@ -66,6 +66,13 @@ case("robot-nan-gravity")(lambda tmp: Robot((_body(),), gravity=(0, np.nan, -9.8
 case("robot-duplicate-joint")(lambda tmp: Robot((_body(name="a"), _body(name="c", parent=0))))
 case("dh-boolean-length")(lambda tmp: nedyn.from_dh([DHLink(a=True)]))
 case("dh-qlim-three-values")(lambda tmp: nedyn.from_dh([DHLink(qlim=(1, 2, 3))]))
+case("dh-tool-not-rigid")(lambda tmp: nedyn.from_dh([DHLink(a=0.5)], tool=np.diag([1.0, 1, -1, 1])))
+case("robot-boolean-frame")(lambda tmp: nedyn.planar_2r().with_payload(1.0, (0, 0, 0), frame=True))
+case("body-infinite-axis")(lambda tmp: _body(axis=(np.inf, 0, 0)))
+case("mimic-leader-unknown")(lambda tmp: Robot((_body(),)).replace(mimic=(nedyn.Mimic("j", "x"),)))
+case("mimic-chain")(lambda tmp: Robot((_body(), _body(name="c", joint="k", parent=0),
+                                       _body(name="d", joint="l", parent=1)),
+                                      mimic=(nedyn.Mimic("k", "j"), nedyn.Mimic("l", "k"))))
 
 # --- DH table files ----------------------------------------------------------------------------------------
 case("dhfile-nan-gravity")(lambda tmp: _dh(tmp, top="gravity = [nan, 0, 0]"))
@@ -80,6 +87,15 @@ case("dhfile-yaml-alias-bomb")(lambda tmp: from_dh_file(_file(tmp, "bomb.yaml", 
                                                             "b: &b [*a, *a, *a, *a, *a, *a, *a, *a]\nlinks: [*b]\n")))
 case("dhfile-angles-key")(lambda tmp: _dh(tmp, top='angles = "deg"'))
 case("dhfile-degrees-not-boolean")(lambda tmp: _dh(tmp, top='degrees = "deg"'))
+case("dhfile-infinite-d")(lambda tmp: _dh(tmp, link="d = inf"))
+case("dhfile-yaml11-base60")(lambda tmp: from_dh_file(_file(tmp, "t.yaml", "name: t\nlinks:\n  - a: 0.5\n"
+                                                                            "    mass: 1.0\n    d: 1:30\n")))
+case("dhfile-yaml11-octal")(lambda tmp: from_dh_file(_file(tmp, "t.yaml", "name: t\nlinks:\n  - a: 0.5\n"
+                                                                           "    mass: 1.0\n    d: 010\n")))
+case("dhfile-yaml-duplicate-key")(lambda tmp: from_dh_file(_file(tmp, "t.yaml", "name: t\nlinks:\n  - a: 0.5\n"
+                                                                                 "    mass: 1.0\n    a: 0.7\n")))
+case("dhfile-tool-not-rigid")(lambda tmp: _dh(tmp, top="tool = [[2, 0, 0, 0], [0, 2, 0, 0], [0, 0, 2, 0.1], "
+                                                       "[5, 5, 5, 5]]"))
 case("dhfile-puma560-as-published")(lambda tmp: from_dh_file(os.path.join(os.path.dirname(__file__), "..",
                                                                           "examples", "puma560_published.toml"),
                                                              inertia_check="error"))
@@ -103,6 +119,29 @@ case("urdf-not-well-formed")(lambda tmp: nedyn.from_urdf("<robot name='r'><link 
 case("urdf-unsupported-joint")(lambda tmp: nedyn.from_urdf(ARM.format(extra="").replace("continuous", "planar")))
 case("urdf-two-parents")(lambda tmp: nedyn.from_urdf(ARM.format(
     extra='<joint name="k" type="fixed"><parent link="a"/><child link="b"/></joint>\n')))
+LIMIT = '<axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/>'
+MIMIC = ('<link name="c"><inertial><mass value="0.5"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" '
+         'izz="0.01"/></inertial></link>\n'
+         f'<joint name="k" type="revolute"><parent link="b"/><child link="c"/>{LIMIT}{{mimic}}</joint>\n')
+case("urdf-loop-beside-the-tree")(lambda tmp: nedyn.from_urdf(ARM.format(
+    extra='<link name="c"/><link name="d"/>\n'
+          f'<joint name="k1" type="revolute"><parent link="c"/><child link="d"/>{LIMIT}</joint>\n'
+          f'<joint name="k2" type="revolute"><parent link="d"/><child link="c"/>{LIMIT}</joint>\n')))
+case("urdf-mimic-default")(lambda tmp: nedyn.from_urdf(ARM.format(
+    extra=MIMIC.format(mimic='<mimic joint="j" multiplier="2" offset="0.1"/>'))))
+case("urdf-mimic-not-moving")(lambda tmp: nedyn.from_urdf(ARM.format(
+    extra=MIMIC.format(mimic='<mimic joint="ghost"/>')), mimic="constrain"))
+case("urdf-mimic-without-joint")(lambda tmp: nedyn.from_urdf(ARM.format(
+    extra=MIMIC.format(mimic='<mimic multiplier="2"/>'))))
+case("urdf-mimic-mode")(lambda tmp: nedyn.from_urdf(ARM.format(extra=""), mimic="yes"))
+case("urdf-massless-link-inertia")(lambda tmp: nedyn.from_urdf(ARM.format(extra="").replace(
+    '<mass value="1"/>', '<mass value="0"/>', 2)))
+case("urdf-merged-link-inertia")(lambda tmp: nedyn.from_urdf(ARM.format(
+    extra='<link name="e"><inertial><mass value="2"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/>'
+          '</inertial></link>\n<joint name="f" type="fixed"><parent link="b"/><child link="e"/></joint>\n').replace(
+    'iyy="0.1" iyz="0" izz="0.1"/></inertial></link>\n<joint name="j"',
+    'iyy="0.01" iyz="0" izz="0.05"/></inertial></link>\n<joint name="j"').replace(
+    '<inertia ixx="0.1" ixy="0" ixz="0" iyy="0.01"', '<inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01"')))
 
 # --- expressions (check, to_function) ----------------------------------------------------------------------
 case("expression-code")(lambda tmp: parse_expression("__import__('os').system('x')", {}))

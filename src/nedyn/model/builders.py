@@ -18,6 +18,7 @@ from nedyn.model.body import Body, Frame
 from nedyn.model.robot import Robot
 from nedyn.model.spatial import homogeneous, is_symbolic, rot_x, rot_z
 from nedyn.model.values import array as _array
+from nedyn.model.values import check_rigid
 from nedyn.model.values import scalar as _scalar
 
 # Named parameter sets of the two-link arm (kg, m, m/s^2); lc and I follow from the slender bar.
@@ -186,6 +187,14 @@ def _exact_array(value):
     return np.vectorize(one, otypes=[object])(arr) if arr.size else arr
 
 
+def _tool(tool):
+    """The tool pose, checked: numbers (or SymPy) of shape (4, 4), and rigid when numeric."""
+    pose = _array(tool, (4, 4), "tool")
+    if not is_symbolic(pose):
+        check_rigid(pose, "tool")
+    return pose
+
+
 def _translate(x=0, y=0, z=0):
     return homogeneous(np.eye(3), np.array([x, y, z], dtype=object if is_symbolic([x, y, z]) else float))
 
@@ -234,6 +243,8 @@ def from_dh(links: Iterable[DHLink], convention: str = "standard", gravity: Arra
         Gravity in base coordinates (m/s^2).
     tool : (4, 4), optional
         Tool pose in the last DH frame; the frame ``tool`` is the last DH frame composed with it.
+        A rigid transform: rotation orthonormal with determinant +1, last row 0 0 0 1 (each within
+        1e-6); ModelError otherwise.
     inertia_check : {"error", "warn"} or None
         ``"warn"`` loads inertias no rigid body can have (a published table, knowingly), with a
         :class:`nedyn.ModelWarning` naming each body and rule; see :class:`nedyn.Body`.
@@ -278,7 +289,7 @@ def from_dh(links: Iterable[DHLink], convention: str = "standard", gravity: Arra
             inertia=inertia, lower=lower, upper=upper, viscous=link.viscous, coulomb=link.coulomb,
             armature=link.armature, inertia_check=inertia_check))
         after_previous = after
-    tool_pose = after_previous if tool is None else after_previous @ exact(_array(tool, (4, 4), "tool"))
+    tool_pose = after_previous if tool is None else after_previous @ exact(_tool(tool))
     frames = (Frame("tool", len(bodies) - 1, tool_pose),)
     # Robot checks and converts gravity as given (its field is typed as what it stores)
     return Robot(bodies=tuple(bodies), gravity=cast(np.ndarray, gravity), name=name, frames=frames)

@@ -23,10 +23,13 @@ is a non-finite gravity or a list of the wrong length.  A value written as text 
 (``examples/planar_3r_symbolic.toml``), parsed by the safe expression parser only.  ``degrees = true``
 at the top gives alpha, offset and qlim of revolute joints (theta of prismatic ones) in degrees
 (the older ``angles = "deg"`` is refused, naming it).
-YAML aliases (``*name``) are refused: a few hundred bytes of nested aliases would expand to
-millions of elements.  A top-level ``inertia_check = "warn"`` loads inertias no rigid body can
-have, as some published tables give them, with a :class:`nedyn.ModelWarning` per body
-(``from_dh_file(path, inertia_check=)`` overrides it).
+YAML is read with YAML 1.2's core schema for numbers and booleans (``1e-3`` is a number, ``yes``
+text), and the forms YAML 1.1 reads as other numbers than 1.2 (``1:30`` base 60, ``010`` octal,
+``0b1``, ``1_000``) are refused with their line; a key given twice in one mapping is refused, as TOML
+does.  YAML aliases (``*name``) are refused: a few hundred bytes of nested aliases would expand to
+millions of elements.  ``links[i]`` in messages counts from 0, whichever check speaks.  A top-level
+``inertia_check = "warn"`` loads inertias no rigid body can have, as some published tables give them,
+with a :class:`nedyn.ModelWarning` per body (``from_dh_file(path, inertia_check=)`` overrides it).
 """
 
 from __future__ import annotations
@@ -34,7 +37,7 @@ from __future__ import annotations
 import functools
 import os
 import re
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
 
@@ -84,17 +87,82 @@ def _link_fields(entry, where):
     return fields
 
 
+# YAML 1.2's core schema for plain scalars (PyYAML resolves YAML 1.1's: 1:30 is 90, 010 is 8, 1e-3 text)
+_CORE = (("bool", r"true|True|TRUE|false|False|FALSE", "tTfF"),
+         ("int", r"[-+]?[0-9]+|0o[0-7]+|0x[0-9a-fA-F]+", "-+0123456789"),
+         ("float", r"[-+]?(\.[0-9]+|[0-9]+(\.[0-9]*)?)([eE][-+]?[0-9]+)?|[-+]?\.(inf|Inf|INF)|\.(nan|NaN|NAN)",
+          "-+.0123456789"),
+         ("null", r"~|null|Null|NULL|", "~nN"))
+# numbers only in YAML 1.1 (base 60, binary, underscores, a leading zero): refused, as 1.1 and 1.2 differ on them
+_YAML11_NUMBER = r"[-+]?(0[0-9]+|0b[01_]+|[0-9][0-9_]*(:[0-5]?[0-9])+(\.[0-9_]*)?|[0-9][0-9_]*_[0-9_.]*)"
+
+
 @functools.cache
-def _no_alias_loader():
-    """YAML's safe loader without aliases: ``*name`` is refused where it is read, before anything expands."""
+def _no_alias_loader() -> type:
+    """YAML's safe loader without aliases (``*name`` is refused where it is read, before anything expands),
+    with YAML 1.2's core schema for numbers and booleans and no duplicate keys."""
     import yaml
 
     class NoAliasLoader(yaml.SafeLoader):
+        yaml_implicit_resolvers: ClassVar[dict[str, list[tuple[str, re.Pattern[str]]]]] = {
+            key: [(tag, regexp) for tag, regexp in resolvers
+                  if tag.rsplit(":", 1)[1] not in ("bool", "int", "float", "null", "timestamp")]
+            for key, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()}
+
         def fetch_alias(self):
             raise yaml.MarkedYAMLError(problem="aliases (*name) are not allowed in a robot file",
                                        problem_mark=self.get_mark())
 
+        def construct_mapping(self, node, deep=False):
+            first = {}
+            for key_node, _ in node.value:
+                key = self.construct_object(key_node, deep=deep)
+                if isinstance(key, str) and key in first:
+                    raise yaml.MarkedYAMLError(problem=f"key '{key}' appears twice in one mapping (first at line "
+                                               f"{first[key]})", problem_mark=key_node.start_mark)
+                first.setdefault(key, key_node.start_mark.line + 1)
+            return super().construct_mapping(node, deep)
+
+    NoAliasLoader.add_implicit_resolver("tag:nedyn,2024:yaml11-number", re.compile(f"^(?:{_YAML11_NUMBER})$"),
+                                        list("-+0123456789"))
+    for name, pattern, first in _CORE:
+        NoAliasLoader.add_implicit_resolver(f"tag:yaml.org,2002:{name}", re.compile(f"^(?:{pattern})$"), list(first))
+    NoAliasLoader.add_constructor("tag:nedyn,2024:yaml11-number", _yaml11_number)
+    NoAliasLoader.add_constructor("tag:yaml.org,2002:int", _core_int)
+    NoAliasLoader.add_constructor("tag:yaml.org,2002:float", _core_float)
     return NoAliasLoader
+
+
+def _yaml11_number(loader, node):
+    """Refuse a scalar that YAML 1.1 and 1.2 read differently, saying how each reads it."""
+    import yaml
+
+    text = loader.construct_scalar(node)
+    digits, sign = text.lstrip("+-"), "-" if text.startswith("-") else ""
+    if ":" in digits:
+        value = sum(float(part) * 60 ** k for k, part in enumerate(reversed(digits.replace("_", "").split(":"))))
+        reading = f"a base-60 number in YAML 1.1 ({sign}{value:g}) and text in YAML 1.2"
+    elif digits.startswith("0b"):
+        reading = "a binary number in YAML 1.1 and text in YAML 1.2"
+    elif "_" in digits:
+        reading = "a number with its digits grouped by '_' in YAML 1.1 and text in YAML 1.2"
+    else:
+        octal = f"octal in YAML 1.1 ({sign}{int(digits, 8)})" if set(digits) <= set("01234567") else "text in YAML 1.1"
+        reading = f"{octal} and {sign}{int(digits)} in YAML 1.2"
+    raise yaml.MarkedYAMLError(problem=f"{text} is {reading}; write the number as plain decimal",
+                               problem_mark=node.start_mark)
+
+
+def _core_int(loader, node):
+    text = loader.construct_scalar(node)
+    base = {"0o": 8, "0x": 16}.get(text[:2], 10)
+    return int(text if base == 10 else text[2:], base)
+
+
+def _core_float(loader, node):
+    text = loader.construct_scalar(node).lower()
+    special = {".inf": float("inf"), "+.inf": float("inf"), "-.inf": float("-inf"), ".nan": float("nan")}
+    return special[text] if text in special else float(text)
 
 
 def _load_table(path):
@@ -239,7 +307,7 @@ def from_dh_file(path: str | os.PathLike[str], inertia_check: str | None = None,
     top = _top_fields(doc, path, inertia_check)
     degrees = _degrees(doc, path, degrees)
     table = []
-    for i, entry in enumerate(links, start=1):
+    for i, entry in enumerate(links):        # links[i] counts from 0, as from_dh's messages do
         where = f"{path}: links[{i}]"
         if not isinstance(entry, dict):
             raise ModelError(f"{where}: expected a table of DH parameters")

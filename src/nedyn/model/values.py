@@ -88,6 +88,28 @@ def scalar(value: Any, what: str) -> Any:
         raise ModelError(f"{what}: expected a number, got {_short(value)}") from exc
 
 
+RIGID_TOLERANCE = 1e-6      # a rigid transform's rows read from a file: six printed digits and more
+
+
+def check_rigid(transform: ArrayLike, what: str, atol: float = RIGID_TOLERANCE) -> None:
+    """ModelError unless the 4x4 ``transform`` is rigid: its rotation orthonormal with determinant +1 and its
+    last row 0 0 0 1, each within ``atol`` (a scaled, sheared or projective matrix moves a tool and its
+    payload to where no joint can take them)."""
+    matrix = np.asarray(transform, dtype=float)
+    if not np.all(np.isfinite(matrix)):
+        raise ModelError(f"{what}: must be finite")
+    if np.max(np.abs(matrix[3] - (0.0, 0.0, 0.0, 1.0))) > atol:
+        raise ModelError(f"{what}: not a rigid transform: the last row is {_short(matrix[3].tolist())}, "
+                         f"expected 0 0 0 1 (within {atol:g})")
+    rotation = matrix[:3, :3]
+    error = float(np.max(np.abs(rotation @ rotation.T - np.eye(3))))
+    if error > atol:
+        raise ModelError(f"{what}: not a rigid transform: its rotation is not orthonormal (|R R^T - I| = "
+                         f"{error:.3g}, at most {atol:g})")
+    if np.linalg.det(rotation) < 0:
+        raise ModelError(f"{what}: not a rigid transform: its rotation is a reflection (det R = -1)")
+
+
 def check_inertia(inertia: ArrayLike, who: str, rtol: float = 1e-9, policy: str = "error") -> None:
     """Raise ModelError unless ``inertia`` is symmetric, positive semi-definite and obeys the triangle inequality.
 
