@@ -62,7 +62,7 @@ def robot_from_args(args, spec=None):
 
     robot = load_robot(args.robot if spec is None else spec)
     payload = getattr(args, "payload", None)
-    return robot.with_payload(**parse_payload(payload)) if payload else robot
+    return robot.with_payload(**parse_payload(payload)) if payload is not None else robot     # "" is an error
 
 
 def check_file_target(path, what="--out"):
@@ -85,15 +85,28 @@ def check_folder(path, what="--out"):
         probe = parent
 
 
+_NUMBER_LIST = re.compile(r"^[+-]?\.?\d[\d.eE+-]*(,([+-]?\.?\d[\d.eE+-]*)?)*$")      # 0.5,0  -90  1e-3,-2
+_PLAIN_NEGATIVE = re.compile(r"^-\d+$|^-\d*\.\d+$")          # what argparse itself takes for a negative number
+
+
 def joined_negative_vectors(argv):
-    """``--from -90,0`` -> ``--from=-90,0``: argparse takes a comma list with a leading minus for an option
-    (a lone ``-90`` it takes as a number); any option followed by such a list gets it attached."""
-    out = []
-    for token in argv:
-        if out and out[-1].startswith("--") and "=" not in out[-1] and re.match(r"^-\.?\d[\d.eE+-]*,", token):
-            out[-1] = f"{out[-1]}={token}"
+    """``--q-range -1,1 -1,1`` -> ``--q-range=-1,1 -1,1``: argparse takes a token starting with a minus for an
+    option unless it is a plain negative number (``-90``), so an option's run of number lists (``-90,0``,
+    ``-1e-3``) becomes its one value when any of them would be taken for an option (the commands split it
+    on commas and spaces, :func:`parse_vector`)."""
+    out, i = [], 0
+    while i < len(argv):
+        token, j = argv[i], i + 1
+        if token.startswith("--") and "=" not in token:
+            while j < len(argv) and _NUMBER_LIST.match(argv[j]):
+                j += 1
+        run = argv[i + 1:j]
+        if any(t.startswith("-") and not _PLAIN_NEGATIVE.match(t) for t in run):
+            out.append(f"{token}={' '.join(run)}")
+            i = j
         else:
             out.append(token)
+            i += 1
     return out
 
 

@@ -12,6 +12,7 @@ import os
 import numpy as np
 
 from nedyn.cli.common import CLIError, parse_vector, read_motion
+from nedyn.dynamics.components import joint_offsets
 from nedyn.errors import DataFileError
 from nedyn.io import atomic_write, check_writable, save_figure
 from nedyn.model.specs import load_robot, parse_payload
@@ -66,9 +67,10 @@ def register(sub):
 
 def _prepare(args, names):
     robot = load_robot(args.robot)
-    if args.payload:
+    if args.payload is not None:      # an empty spec is an error, not "no payload"
         robot = robot.with_payload(**parse_payload(args.payload))
-    offset = 0.0 if args.offset is None else _per_joint(args.offset, "--offset", robot.n)
+    offset = 0.0 if args.offset is None else joint_offsets(_per_joint(args.offset, "--offset", len(robot.bodies)),
+                                                           len(robot.bodies), "--offset")
     paths = {name: os.path.join(args.out, name) for name in names}
     check_writable(list(paths.values()), args.force)
     return robot, offset, paths

@@ -77,7 +77,7 @@ def _robot(args):
 
     params = split_arm_spec(args.robot)
     robot = nedyn.planar_2r(symbolic=True, **params) if params is not None else load_robot(args.robot)
-    return robot.with_payload(**parse_payload(args.payload)) if args.payload else robot
+    return robot.with_payload(**parse_payload(args.payload)) if args.payload is not None else robot
 
 
 def run_eom(args):

@@ -39,7 +39,7 @@ def run(args):
     from nedyn.model.specs import arm_parameters
 
     params = arm_parameters(",".join(args.param), "--param") if args.param else None
-    payload = parse_payload(args.payload) if args.payload else None
+    payload = parse_payload(args.payload) if args.payload is not None else None
     check_folder(args.out)
     notice.enable(seconds=LECTURE_COMPILE_SECONDS)
     check_writable([os.path.join(args.out, name) for name in FILES + control_lecture.FILES], args.force)

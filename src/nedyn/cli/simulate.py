@@ -197,8 +197,9 @@ def run_control(args):
     scale = angle_scale(robot, args.degrees)
     goal = parse_vector(args.to, "--to", robot.n) * scale
     start = parse_vector(args.q_start, "--from", robot.n) * scale if args.q_start else np.zeros(robot.n)
-    plant = robot.with_payload(**parse_payload(args.payload)) if args.payload else robot
-    model = robot.with_payload(**parse_payload(args.model_payload, "--model-payload")) if args.model_payload else robot
+    plant = robot.with_payload(**parse_payload(args.payload)) if args.payload is not None else robot
+    model = (robot.with_payload(**parse_payload(args.model_payload, "--model-payload"))
+             if args.model_payload is not None else robot)
     kind = ComputedTorque if args.controller == "computed-torque" else PDGravity
     controller = kind(model, args.kp, args.kd)
     paths = _outputs(args.out, ("control.csv", "tracking.png", "torques.png", "animation.gif"), args.force,

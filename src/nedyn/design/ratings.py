@@ -22,7 +22,14 @@ import os
 
 import numpy as np
 
+from nedyn.dynamics.components import MAX_OFFSET
+
 POSITIVE, FRACTION, AT_LEAST_ONE, FINITE = "positive", "fraction", "at least one", "finite"
+# The magnitudes a rating can have (N, N m, m, rpm, h or none): outside them a value is a typo or a unit
+# slip, and the checks' products and quotients (torque / ratio, C0 d_p) would over- or underflow.
+LOWEST, HIGHEST = 1e-6, 1e9
+RANGES = {POSITIVE: (LOWEST, HIGHEST), FRACTION: (LOWEST, 1.0), AT_LEAST_ONE: (1.0, HIGHEST),
+          FINITE: (-MAX_OFFSET, MAX_OFFSET)}
 
 # group -> key -> (rule, unit, meaning)
 KEYS = {
@@ -86,6 +93,7 @@ def read_ratings(source):
 
 
 def _value(raw, rule, where):
+    """A rating's value checked against its rule and the range a rating can have (RANGES)."""
     if isinstance(raw, bool) or not isinstance(raw, (int, float)):
         raise ValueError(f"{where}: expected a number, got {raw!r}")
     value = float(raw)
@@ -93,6 +101,10 @@ def _value(raw, rule, where):
     if not np.isfinite(value) or not ok:
         rule_text = {POSITIVE: "positive", FRACTION: "in (0, 1]", AT_LEAST_ONE: "at least 1", FINITE: "finite"}[rule]
         raise ValueError(f"{where}: must be {rule_text}, got {raw!r}")
+    low, high = RANGES[rule]
+    if not low <= value <= high:
+        raise ValueError(f"{where}: {raw!r} is outside {low:g} .. {high:g}, the range a rating can have "
+                         "(a typo, or another unit?)")
     return value
 
 
@@ -110,7 +122,7 @@ def parse_ratings(robot, source):
             raise ValueError(f"{label}: no joint named {joint!r} in robot '{robot.name}' "
                              f"(joints: {', '.join(robot.joint_names)})")
         index = robot.joint_names.index(joint)
-        if robot.bodies[index].joint_type != "revolute":
+        if robot.joints[index].joint_type != "revolute":
             raise ValueError(f"{label}: joint '{joint}' is prismatic; the gear, bearing and motor rules are for "
                              "rotary joints")
         if not isinstance(groups, dict):

@@ -71,13 +71,20 @@ class BearingLoads:
     offset: np.ndarray
 
 
+MAX_OFFSET = 1e3        # m: a bearing centre farther from its joint is a slip of units (and squares overflow)
+
+
 def joint_offsets(offset: ArrayLike, n: int, name: str = "offset") -> NDArray[np.float64]:
-    """``offset`` (scalar or one value per joint, m) as a finite ``(n,)`` array."""
+    """``offset`` (scalar or one value per joint, m) as a finite ``(n,)`` array of at most MAX_OFFSET in size."""
     arr = np.asarray(offset, dtype=float)
     if arr.ndim > 1 or (arr.ndim == 1 and arr.shape[0] != n):
         raise ValueError(f"{name}: expected one value or {n} values (one per joint, m), got shape {arr.shape}")
     if not np.all(np.isfinite(arr)):
         raise ValueError(f"{name}: must be finite (m along the joint axis)")
+    if np.any(np.abs(arr) > MAX_OFFSET):
+        worst = float(np.ravel(arr)[int(np.argmax(np.abs(np.ravel(arr))))])
+        raise ValueError(f"{name}: a bearing centre {worst:g} m along the joint axis; at most {MAX_OFFSET:g} m "
+                         "either way")
     return np.broadcast_to(arr, (n,)).astype(float)
 
 

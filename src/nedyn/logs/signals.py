@@ -23,6 +23,9 @@ if TYPE_CHECKING:
 
 POLYORDER = 4
 MIN_SAMPLES = 50
+# The sampling periods a log can have, s: the filter's coefficients scale with 1/step^2, which over- or
+# underflows far outside this range (stamps around 1e300 s, or nanoseconds read as seconds)
+MIN_STEP, MAX_STEP = 1e-9, 1e6
 
 
 def check_log(robot: Robot, t: ArrayLike,
@@ -54,20 +57,33 @@ def check_log(robot: Robot, t: ArrayLike,
             raise ValueError(f"{name}: NaN or infinite value at sample {row}, joint {col + 1}; "
                              "drop or repair those samples first")
         out[name] = x
+    check_increasing(t)
+    return t, out
+
+
+def check_increasing(t: np.ndarray) -> None:
+    """ValueError unless the time stamps ``t`` (s) are finite and increase, naming the first that does not."""
     if not np.all(np.isfinite(t)):
         raise ValueError(f"t: NaN or infinite time stamp at sample {int(np.argmax(~np.isfinite(t)))}")
     dt = np.diff(t)
     if np.any(dt <= 0):
         k = int(np.argmax(dt <= 0))
-        raise ValueError(f"t: time stamps must increase, but t[{k + 1}] = {t[k + 1]:.6g} s follows "
+        order = "decrease throughout (a log written backwards?)" if np.all(dt < 0) else "must increase"
+        raise ValueError(f"t: time stamps {order}, but t[{k + 1}] = {t[k + 1]:.6g} s follows "
                          f"t[{k}] = {t[k]:.6g} s; sort the log and remove repeated samples")
-    return t, out
 
 
 def uniform_step(t: np.ndarray, rtol: float = 1e-3) -> float:
-    """The sampling period of evenly spaced stamps; ValueError when they are uneven (filters need a fixed step)."""
+    """The sampling period of evenly spaced, increasing stamps; ValueError when they are too few, not increasing,
+    uneven (filters need a fixed step) or spaced outside MIN_STEP .. MAX_STEP."""
+    if t.size < 2:
+        raise ValueError(f"t: {t.size} time stamp{'s' * (t.size != 1)}; a sampling period needs at least two")
+    check_increasing(t)
     dt = np.diff(t)
     step = float(np.median(dt))
+    if not MIN_STEP <= step <= MAX_STEP:
+        raise ValueError(f"t: time stamps {step:.3g} s apart; a sampling period from {MIN_STEP:g} to {MAX_STEP:g} s "
+                         "is expected (time stamps in seconds)")
     worst = int(np.argmax(np.abs(dt - step)))
     if abs(dt[worst] - step) > rtol * step:
         raise ValueError(f"t: uneven time stamps (step {dt[worst]:.6g} s at sample {worst} against a median of "
@@ -99,6 +115,9 @@ def derivatives(t: np.ndarray, q: np.ndarray, smoothing: float = 0.1,
     -------
     q, qd, qdd : (N, n) each
     """
+    if t.size < POLYORDER + 3:
+        raise ValueError(f"t: {t.size} sample{'s' * (t.size != 1)} cannot give qd and qdd (the filter fits a "
+                         f"degree-{POLYORDER} polynomial to at least {POLYORDER + 3}); record longer or give the rates")
     step = uniform_step(t)
     w = window_length(step, smoothing)
     if w > t.size:

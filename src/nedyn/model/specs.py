@@ -147,6 +147,11 @@ def parse_payload(text: str, what: str = "--payload") -> dict[str, Any]:
     frame the model keeps (``tool0``), by name or 0-based body index; default the last body.
     ``@FILE`` reads the spec from a file (such as ``load_data_nedyn.txt`` from ``nedyn calibrate
     --vendor nedyn``).  The old key ``link=`` is refused, naming ``frame=``."""
+    if not isinstance(text, str):
+        raise ModelError(f"{what}: expected a payload spec such as m=5,com=0,0,0.1, got {type(text).__name__}")
+    if not text.strip():
+        raise ModelError(f"{what}: an empty payload spec; give m=KG[,com=X,Y,Z][,inertia=...][,frame=NAME], "
+                         "or leave the payload out for none")
     if text.startswith("@"):
         text = _spec_file(text, what)
     fields = _payload_fields(text, what)
