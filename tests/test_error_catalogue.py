@@ -214,6 +214,46 @@ case("renamed-keyword")(lambda tmp: nedyn.planar_2r().with_payload(1.0, (0, 0, 0
 case("renamed-attribute")(lambda tmp: nedyn.PayloadEstimate(
     **{f.name: None for f in dataclasses.fields(nedyn.PayloadEstimate) if f.init}).link)
 case("renamed-payload-key")(lambda tmp: nedyn.parse_payload("m=5,link=tool0"))
+case("dynamics-too-many-dimensions")(lambda tmp: nedyn.inverse_dynamics(nedyn.planar_2r(), np.zeros((1,) * 40 + (2,)),
+                                                                        [0, 0], [0, 0]))
+case("dynamics-not-a-robot")(lambda tmp: nedyn.inverse_dynamics("2r", [0, 0], [0, 0], [0, 0]))
+case("dynamics-symbolic-robot")(lambda tmp: nedyn.inverse_dynamics(nedyn.planar_2r(symbolic=True), [0, 0], [0, 0],
+                                                                   [0, 0]))
+case("dynamics-mimic-tree-state")(lambda tmp: nedyn.inverse_dynamics(nedyn.from_urdf(ARM.format(
+    extra=MIMIC.format(mimic='<mimic joint="j"/>')), mimic="constrain"), np.zeros(2), np.zeros(2), np.zeros(2)))
+
+# --- payload specs, rates from positions, ratings and offsets ------------------------------------------------
+case("payload-empty-spec")(lambda tmp: nedyn.parse_payload(""))
+
+
+def _cycle(tmp, t, name="c.csv"):
+    t = np.asarray(t, dtype=float)
+    rows = np.column_stack([t, np.sin(np.arange(t.size) / 10), np.cos(np.arange(t.size) / 10)]).tolist()
+    return _file(tmp, name, "t,q1,q2\n" + "".join(",".join(repr(v) for v in row) + "\n" for row in rows))
+
+
+def _loads(tmp, t):
+    return main(["loads", "2r", "--trajectory", _cycle(tmp, t), "--out", str(tmp / "o.csv")])
+
+
+def _size(tmp, *extra):
+    return main(["size", "2r", "--trajectory", _cycle(tmp, np.arange(200) * 0.01), "--out", str(tmp / "o"), *extra])
+
+
+def _duty(**kw):
+    return nedyn.duty_cycle(nedyn.lecture_arm(), np.arange(100) * 0.01, np.zeros((100, 2)), **kw)
+
+
+case("rates-repeated-stamps")(lambda tmp: _loads(tmp, np.zeros(50)))
+case("rates-decreasing-stamps")(lambda tmp: _loads(tmp, 1.0 - 0.01 * np.arange(50)))
+case("rates-one-sample")(lambda tmp: _loads(tmp, [0.0]))
+case("rates-absurd-step")(lambda tmp: _loads(tmp, np.linspace(1e300, 2e300, 50)))
+case("ratings-out-of-range")(lambda tmp: _duty().check({"joint1": {"gear": {"ratio": 1e-320, "max_input_speed": 3e3}}}))
+case("ratings-huge-pitch-diameter")(lambda tmp: _size(tmp, "--ratings", _file(
+    tmp, "r.toml", "[joint1.bearing]\nstatic_rating = 5000\npitch_diameter = 1e308\n")))
+case("bearing-offset-too-far")(lambda tmp: _duty(offset=1e300))
+case("cli-offset-too-far")(lambda tmp: _size(tmp, "--offset", "1e300"))
+
 case("external-wrench-offset-frame")(lambda tmp: nedyn.external_wrench(nedyn.planar_2r(), (0, -1.0, 0), frame="tool"))
 
 # --- command line ------------------------------------------------------------------------------------------
@@ -229,6 +269,8 @@ case("cli-calibrate-link-option")(lambda tmp: main(["calibrate", "2r", "--simula
                                                     "--out", str(tmp / "o")]))
 case("cli-calibrate-angles-option")(lambda tmp: main(["calibrate", "2r", "--simulate", "m=1", "--angles", "deg",
                                                       "--out", str(tmp / "o")]))
+case("cli-empty-payload")(lambda tmp: main(["loads", "2r", "--trajectory", _cycle(tmp, np.arange(50) * 0.01),
+                                            "--payload", "", "--out", str(tmp / "o.csv")]))
 case("cli-check-code")(lambda tmp: main(["check", "--term", "M[0,0]", "--expr", "__import__('os').getcwd()"]))
 
 

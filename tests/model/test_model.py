@@ -160,3 +160,27 @@ def test_with_joint_params_checks_its_numbers():
         robot.with_joint_params(armature=[0.1, 0.2, 0.3])
     with pytest.raises(ModelError, match="joint 'joint1': coulomb must be finite and non-negative, got nan"):
         robot.with_joint_params(coulomb=np.nan)
+
+
+@pytest.mark.parametrize("flag", [True, False, np.bool_(True)])
+def test_a_boolean_names_no_frame(flag):
+    """True is 1 to Python: with_payload(frame=True) put the payload on body 1.  Booleans are refused here as
+    everywhere else a number or name is expected."""
+    robot = nedyn.planar_2r()
+    message = rf"^frame: expected a body, joint or frame name or a body index, got the boolean {flag!r}$"
+    for call in (lambda: robot.with_payload(1.0, (0.1, 0, 0), frame=flag), lambda: robot.attachment(flag),
+                 lambda: robot.frame(flag), lambda: robot.body_index(flag), lambda: nedyn.jacobian(robot, [0, 0], flag),
+                 lambda: nedyn.external_wrench(robot, (0, 1, 0), frame=flag)):
+        with pytest.raises(ModelError, match=message):
+            call()
+    assert robot.with_payload(1.0, (0.1, 0, 0), frame=1).bodies[1].mass == 2.0       # the index itself still works
+
+
+@pytest.mark.parametrize("text", ["", "   ", "@{empty}"])
+def test_an_empty_payload_spec_is_an_error(tmp_path, text):
+    empty = tmp_path / "empty.txt"
+    empty.write_text("# nothing\n\n")
+    with pytest.raises(ModelError, match="--payload: (an empty payload spec|.*holds no payload spec)"):
+        nedyn.parse_payload(text.format(empty=empty))
+    with pytest.raises(ModelError, match="--payload: expected a payload spec such as m=5,com=0,0,0.1, got NoneType"):
+        nedyn.parse_payload(None)
