@@ -156,6 +156,10 @@ def test_every_numeric_function_takes_the_coordinates(rng):
     np.testing.assert_allclose(np.einsum("...ij,...j", nedyn.coriolis_matrix(robot, q, qd), qd), velocity,
                                rtol=1e-10, atol=1e-13)
     np.testing.assert_allclose(nedyn.torque_terms(robot, q, qd, qdd).total, tau, rtol=1e-10, atol=1e-13)
+    # the regressor's rows are the coordinates', its columns the tree's bodies: Y pi = tau
+    Y = nedyn.regressor(robot, q, qd, qdd)
+    assert Y.shape == (5, 3, 10 * len(robot.bodies))
+    np.testing.assert_allclose(Y @ nedyn.inertial_parameters(robot), tau, rtol=1e-10, atol=1e-13)
     # the joint-space torques of a wrench: f_ext is per body
     f_ext = nedyn.external_wrench(robot, (0.0, 1.0, -2.0), frame="finger_b")
     assert f_ext.shape == (len(robot.bodies), 6)

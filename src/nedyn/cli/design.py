@@ -12,7 +12,6 @@ import os
 import numpy as np
 
 from nedyn.cli.common import CLIError, parse_vector, read_motion
-from nedyn.dynamics.components import joint_offsets
 from nedyn.errors import DataFileError
 from nedyn.io import atomic_write, check_writable, save_figure
 from nedyn.model.specs import load_robot, parse_payload
@@ -66,6 +65,8 @@ def register(sub):
 
 
 def _prepare(args, names):
+    from nedyn.dynamics.components import joint_offsets      # here: the parser (nedyn --help) loads no numba
+
     robot = load_robot(args.robot)
     if args.payload is not None:      # an empty spec is an error, not "no payload"
         robot = robot.with_payload(**parse_payload(args.payload))
