@@ -180,7 +180,7 @@ def test_a_boolean_names_no_frame(flag):
 def test_an_empty_payload_spec_is_an_error(tmp_path, text):
     empty = tmp_path / "empty.txt"
     empty.write_text("# nothing\n\n")
-    with pytest.raises(ModelError, match="--payload: (an empty payload spec|.*holds no payload spec)"):
+    with pytest.raises(ModelError, match=r"--payload: (an empty payload spec|.*holds no payload spec)"):
         nedyn.parse_payload(text.format(empty=empty))
-    with pytest.raises(ModelError, match="--payload: expected a payload spec such as m=5,com=0,0,0.1, got NoneType"):
+    with pytest.raises(ModelError, match=r"--payload: expected a payload spec such as m=5,com=0,0,0\.1, got NoneType"):
         nedyn.parse_payload(None)

@@ -65,7 +65,7 @@ def register(sub):
 
 
 def _prepare(args, names):
-    from nedyn.dynamics.components import joint_offsets      # here: the parser (nedyn --help) loads no numba
+    from nedyn.dynamics.components import joint_offsets  # here: the parser (nedyn --help) loads no numba
 
     robot = load_robot(args.robot)
     if args.payload is not None:      # an empty spec is an error, not "no payload"
