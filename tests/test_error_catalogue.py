@@ -68,6 +68,13 @@ case("robot-nan-gravity")(lambda tmp: Robot((_body(),), gravity=(0, np.nan, -9.8
 case("robot-duplicate-joint")(lambda tmp: Robot((_body(name="a"), _body(name="c", parent=0))))
 case("dh-boolean-length")(lambda tmp: nedyn.from_dh([DHLink(a=True)]))
 case("dh-qlim-three-values")(lambda tmp: nedyn.from_dh([DHLink(qlim=(1, 2, 3))]))
+case("dh-tool-not-rigid")(lambda tmp: nedyn.from_dh([DHLink(a=0.5)], tool=np.diag([1.0, 1, -1, 1])))
+case("robot-boolean-frame")(lambda tmp: nedyn.planar_2r().with_payload(1.0, (0, 0, 0), frame=True))
+case("body-infinite-axis")(lambda tmp: _body(axis=(np.inf, 0, 0)))
+case("mimic-leader-unknown")(lambda tmp: Robot((_body(),)).replace(mimic=(nedyn.Mimic("j", "x"),)))
+case("mimic-chain")(lambda tmp: Robot((_body(), _body(name="c", joint="k", parent=0),
+                                       _body(name="d", joint="l", parent=1)),
+                                      mimic=(nedyn.Mimic("k", "j"), nedyn.Mimic("l", "k"))))
 
 # --- DH table files ----------------------------------------------------------------------------------------
 case("dhfile-nan-gravity")(lambda tmp: _dh(tmp, top="gravity = [nan, 0, 0]"))
@@ -82,6 +89,15 @@ case("dhfile-yaml-alias-bomb")(lambda tmp: from_dh_file(_file(tmp, "bomb.yaml", 
                                                             "b: &b [*a, *a, *a, *a, *a, *a, *a, *a]\nlinks: [*b]\n")))
 case("dhfile-angles-key")(lambda tmp: _dh(tmp, top='angles = "deg"'))
 case("dhfile-degrees-not-boolean")(lambda tmp: _dh(tmp, top='degrees = "deg"'))
+case("dhfile-infinite-d")(lambda tmp: _dh(tmp, link="d = inf"))
+case("dhfile-yaml11-base60")(lambda tmp: from_dh_file(_file(tmp, "t.yaml", "name: t\nlinks:\n  - a: 0.5\n"
+                                                                            "    mass: 1.0\n    d: 1:30\n")))
+case("dhfile-yaml11-octal")(lambda tmp: from_dh_file(_file(tmp, "t.yaml", "name: t\nlinks:\n  - a: 0.5\n"
+                                                                           "    mass: 1.0\n    d: 010\n")))
+case("dhfile-yaml-duplicate-key")(lambda tmp: from_dh_file(_file(tmp, "t.yaml", "name: t\nlinks:\n  - a: 0.5\n"
+                                                                                 "    mass: 1.0\n    a: 0.7\n")))
+case("dhfile-tool-not-rigid")(lambda tmp: _dh(tmp, top="tool = [[2, 0, 0, 0], [0, 2, 0, 0], [0, 0, 2, 0.1], "
+                                                       "[5, 5, 5, 5]]"))
 case("dhfile-puma560-as-published")(lambda tmp: from_dh_file(os.path.join(os.path.dirname(__file__), "..",
                                                                           "examples", "puma560_published.toml"),
                                                              inertia_check="error"))
@@ -105,6 +121,29 @@ case("urdf-not-well-formed")(lambda tmp: nedyn.from_urdf("<robot name='r'><link 
 case("urdf-unsupported-joint")(lambda tmp: nedyn.from_urdf(ARM.format(extra="").replace("continuous", "planar")))
 case("urdf-two-parents")(lambda tmp: nedyn.from_urdf(ARM.format(
     extra='<joint name="k" type="fixed"><parent link="a"/><child link="b"/></joint>\n')))
+LIMIT = '<axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/>'
+MIMIC = ('<link name="c"><inertial><mass value="0.5"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" '
+         'izz="0.01"/></inertial></link>\n'
+         f'<joint name="k" type="revolute"><parent link="b"/><child link="c"/>{LIMIT}{{mimic}}</joint>\n')
+case("urdf-loop-beside-the-tree")(lambda tmp: nedyn.from_urdf(ARM.format(
+    extra='<link name="c"/><link name="d"/>\n'
+          f'<joint name="k1" type="revolute"><parent link="c"/><child link="d"/>{LIMIT}</joint>\n'
+          f'<joint name="k2" type="revolute"><parent link="d"/><child link="c"/>{LIMIT}</joint>\n')))
+case("urdf-mimic-default")(lambda tmp: nedyn.from_urdf(ARM.format(
+    extra=MIMIC.format(mimic='<mimic joint="j" multiplier="2" offset="0.1"/>'))))
+case("urdf-mimic-not-moving")(lambda tmp: nedyn.from_urdf(ARM.format(
+    extra=MIMIC.format(mimic='<mimic joint="ghost"/>')), mimic="constrain"))
+case("urdf-mimic-without-joint")(lambda tmp: nedyn.from_urdf(ARM.format(
+    extra=MIMIC.format(mimic='<mimic multiplier="2"/>'))))
+case("urdf-mimic-mode")(lambda tmp: nedyn.from_urdf(ARM.format(extra=""), mimic="yes"))
+case("urdf-massless-link-inertia")(lambda tmp: nedyn.from_urdf(ARM.format(extra="").replace(
+    '<mass value="1"/>', '<mass value="0"/>', 2)))
+case("urdf-merged-link-inertia")(lambda tmp: nedyn.from_urdf(ARM.format(
+    extra='<link name="e"><inertial><mass value="2"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/>'
+          '</inertial></link>\n<joint name="f" type="fixed"><parent link="b"/><child link="e"/></joint>\n').replace(
+    'iyy="0.1" iyz="0" izz="0.1"/></inertial></link>\n<joint name="j"',
+    'iyy="0.01" iyz="0" izz="0.05"/></inertial></link>\n<joint name="j"').replace(
+    '<inertia ixx="0.1" ixy="0" ixz="0" iyy="0.01"', '<inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01"')))
 
 # --- expressions (check, to_function) ----------------------------------------------------------------------
 case("expression-code")(lambda tmp: parse_expression("__import__('os').system('x')", {}))
@@ -177,6 +216,46 @@ case("renamed-keyword")(lambda tmp: nedyn.planar_2r().with_payload(1.0, (0, 0, 0
 case("renamed-attribute")(lambda tmp: nedyn.PayloadEstimate(
     **{f.name: None for f in dataclasses.fields(nedyn.PayloadEstimate) if f.init}).link)
 case("renamed-payload-key")(lambda tmp: nedyn.parse_payload("m=5,link=tool0"))
+case("dynamics-too-many-dimensions")(lambda tmp: nedyn.inverse_dynamics(nedyn.planar_2r(), np.zeros((1,) * 40 + (2,)),
+                                                                        [0, 0], [0, 0]))
+case("dynamics-not-a-robot")(lambda tmp: nedyn.inverse_dynamics("2r", [0, 0], [0, 0], [0, 0]))
+case("dynamics-symbolic-robot")(lambda tmp: nedyn.inverse_dynamics(nedyn.planar_2r(symbolic=True), [0, 0], [0, 0],
+                                                                   [0, 0]))
+case("dynamics-mimic-tree-state")(lambda tmp: nedyn.inverse_dynamics(nedyn.from_urdf(ARM.format(
+    extra=MIMIC.format(mimic='<mimic joint="j"/>')), mimic="constrain"), np.zeros(2), np.zeros(2), np.zeros(2)))
+
+# --- payload specs, rates from positions, ratings and offsets ------------------------------------------------
+case("payload-empty-spec")(lambda tmp: nedyn.parse_payload(""))
+
+
+def _cycle(tmp, t, name="c.csv"):
+    t = np.asarray(t, dtype=float)
+    rows = np.column_stack([t, np.sin(np.arange(t.size) / 10), np.cos(np.arange(t.size) / 10)]).tolist()
+    return _file(tmp, name, "t,q1,q2\n" + "".join(",".join(repr(v) for v in row) + "\n" for row in rows))
+
+
+def _loads(tmp, t):
+    return main(["loads", "2r", "--trajectory", _cycle(tmp, t), "--out", str(tmp / "o.csv")])
+
+
+def _size(tmp, *extra):
+    return main(["size", "2r", "--trajectory", _cycle(tmp, np.arange(200) * 0.01), "--out", str(tmp / "o"), *extra])
+
+
+def _duty(**kw):
+    return nedyn.duty_cycle(nedyn.lecture_arm(), np.arange(100) * 0.01, np.zeros((100, 2)), **kw)
+
+
+case("rates-repeated-stamps")(lambda tmp: _loads(tmp, np.zeros(50)))
+case("rates-decreasing-stamps")(lambda tmp: _loads(tmp, 1.0 - 0.01 * np.arange(50)))
+case("rates-one-sample")(lambda tmp: _loads(tmp, [0.0]))
+case("rates-absurd-step")(lambda tmp: _loads(tmp, np.linspace(1e300, 2e300, 50)))
+case("ratings-out-of-range")(lambda tmp: _duty().check({"joint1": {"gear": {"ratio": 1e-320, "max_input_speed": 3e3}}}))
+case("ratings-huge-pitch-diameter")(lambda tmp: _size(tmp, "--ratings", _file(
+    tmp, "r.toml", "[joint1.bearing]\nstatic_rating = 5000\npitch_diameter = 1e308\n")))
+case("bearing-offset-too-far")(lambda tmp: _duty(offset=1e300))
+case("cli-offset-too-far")(lambda tmp: _size(tmp, "--offset", "1e300"))
+
 case("external-wrench-offset-frame")(lambda tmp: nedyn.external_wrench(nedyn.planar_2r(), (0, -1.0, 0), frame="tool"))
 
 # --- files and services (tables, spec files, outputs, resampling, the Dask scheduler) -----------------------
@@ -269,6 +348,8 @@ case("cli-calibrate-link-option")(lambda tmp: main(["calibrate", "2r", "--simula
                                                     "--out", str(tmp / "o")]))
 case("cli-calibrate-angles-option")(lambda tmp: main(["calibrate", "2r", "--simulate", "m=1", "--angles", "deg",
                                                       "--out", str(tmp / "o")]))
+case("cli-empty-payload")(lambda tmp: main(["loads", "2r", "--trajectory", _cycle(tmp, np.arange(50) * 0.01),
+                                            "--payload", "", "--out", str(tmp / "o.csv")]))
 case("cli-check-code")(lambda tmp: main(["check", "--term", "M[0,0]", "--expr", "__import__('os').getcwd()"]))
 
 

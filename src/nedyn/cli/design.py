@@ -69,10 +69,13 @@ def register(sub):
 
 
 def _prepare(args, names):
+    from nedyn.dynamics.components import joint_offsets  # here: the parser (nedyn --help) loads no numba
+
     robot = load_robot(args.robot)
-    if args.payload:
+    if args.payload is not None:      # an empty spec is an error, not "no payload"
         robot = robot.with_payload(**parse_payload(args.payload))
-    offset = 0.0 if args.offset is None else _per_joint(args.offset, "--offset", robot.n)
+    offset = 0.0 if args.offset is None else joint_offsets(_per_joint(args.offset, "--offset", len(robot.bodies)),
+                                                           len(robot.bodies), "--offset")
     paths = {name: os.path.join(args.out, name) for name in names}
     check_writable(list(paths.values()), args.force)
     return robot, offset, paths

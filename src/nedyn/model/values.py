@@ -88,6 +88,28 @@ def scalar(value: Any, what: str) -> Any:
         raise ModelError(f"{what}: expected a number, got {_short(value)}") from exc
 
 
+RIGID_TOLERANCE = 1e-6      # a rigid transform's rows read from a file: six printed digits and more
+
+
+def check_rigid(transform: ArrayLike, what: str, atol: float = RIGID_TOLERANCE) -> None:
+    """ModelError unless the 4x4 ``transform`` is rigid: its rotation orthonormal with determinant +1 and its
+    last row 0 0 0 1, each within ``atol`` (a scaled, sheared or projective matrix moves a tool and its
+    payload to where no joint can take them)."""
+    matrix = np.asarray(transform, dtype=float)
+    if not np.all(np.isfinite(matrix)):
+        raise ModelError(f"{what}: must be finite")
+    if np.max(np.abs(matrix[3] - (0.0, 0.0, 0.0, 1.0))) > atol:
+        raise ModelError(f"{what}: not a rigid transform: the last row is {_short(matrix[3].tolist())}, "
+                         f"expected 0 0 0 1 (within {atol:g})")
+    rotation = matrix[:3, :3]
+    error = float(np.max(np.abs(rotation @ rotation.T - np.eye(3))))
+    if error > atol:
+        raise ModelError(f"{what}: not a rigid transform: its rotation is not orthonormal (|R R^T - I| = "
+                         f"{error:.3g}, at most {atol:g})")
+    if np.linalg.det(rotation) < 0:
+        raise ModelError(f"{what}: not a rigid transform: its rotation is a reflection (det R = -1)")
+
+
 def check_inertia(inertia: ArrayLike, who: str, rtol: float = 1e-9, policy: str = "error") -> None:
     """Raise ModelError unless ``inertia`` is symmetric, positive semi-definite and obeys the triangle inequality.
 
@@ -101,14 +123,7 @@ def check_inertia(inertia: ArrayLike, who: str, rtol: float = 1e-9, policy: str 
     scale = max(float(np.max(np.abs(inertia))), 1e-300)
     if np.max(np.abs(inertia - inertia.T)) > rtol * scale + 1e-15:
         raise ModelError(f"{who}: inertia is not symmetric")
-    moments = np.linalg.eigvalsh(0.5 * (inertia + inertia.T))
-    tol = 1e-6 * scale + 1e-15
-    a, b, c = moments
-    broken = None
-    if moments[0] < -tol:
-        broken = f"inertia is not positive semi-definite (principal moments {moments})"
-    elif a + b < c - tol:
-        broken = f"inertia breaks the triangle inequality (principal moments {a:.6g} + {b:.6g} < {c:.6g})"
+    broken = inertia_problem(inertia)
     if broken is None:
         return
     if policy == "warn":
@@ -116,3 +131,19 @@ def check_inertia(inertia: ArrayLike, who: str, rtol: float = 1e-9, policy: str 
         return
     raise ModelError(f"{who}: {broken}; no rigid body has it (to load a published model knowingly, "
                      "pass inertia_check='warn')")
+
+
+def inertia_problem(inertia: ArrayLike) -> str | None:
+    """The rule a finite, symmetric inertia breaks (positive semi-definite, the triangle inequality), or None.
+
+    The tolerance is 1e-6 of the largest entry (a file's printed digits round)."""
+    inertia = np.asarray(inertia, dtype=float)
+    scale = max(float(np.max(np.abs(inertia))), 1e-300)
+    moments = np.linalg.eigvalsh(0.5 * (inertia + inertia.T))
+    tol = 1e-6 * scale + 1e-15
+    a, b, c = moments
+    if moments[0] < -tol:
+        return f"inertia is not positive semi-definite (principal moments {moments})"
+    if a + b < c - tol:
+        return f"inertia breaks the triangle inequality (principal moments {a:.6g} + {b:.6g} < {c:.6g})"
+    return None
