@@ -15,6 +15,7 @@ from nedyn.cli import main
 from nedyn.expressions import parse_expression
 from nedyn.identification import IdentificationWarning, experiment
 from nedyn.io import atomic_write
+from nedyn.logs.signals import derivatives
 from nedyn.logs.tables import read_csv
 from nedyn.model.dh_files import from_dh_file
 
@@ -246,8 +247,8 @@ def _duty(**kw):
     return nedyn.duty_cycle(nedyn.lecture_arm(), np.arange(100) * 0.01, np.zeros((100, 2)), **kw)
 
 
-case("rates-repeated-stamps")(lambda tmp: _loads(tmp, np.zeros(50)))
-case("rates-decreasing-stamps")(lambda tmp: _loads(tmp, 1.0 - 0.01 * np.arange(50)))
+case("rates-repeated-stamps")(lambda tmp: derivatives(np.zeros(50), np.zeros((50, 2))))
+case("rates-decreasing-stamps")(lambda tmp: derivatives(1.0 - 0.01 * np.arange(50), np.zeros((50, 2))))
 case("rates-one-sample")(lambda tmp: _loads(tmp, [0.0]))
 case("rates-absurd-step")(lambda tmp: _loads(tmp, np.linspace(1e300, 2e300, 50)))
 case("ratings-out-of-range")(lambda tmp: _duty().check({"joint1": {"gear": {"ratio": 1e-320, "max_input_speed": 3e3}}}))

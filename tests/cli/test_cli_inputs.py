@@ -76,12 +76,15 @@ def test_absurd_ratings_are_named_before_anything_is_written(tmp_path, capsys, r
 
 
 @pytest.mark.parametrize("t, message", [
-    (np.zeros(50), "t: time stamps must increase, but t[1] = 0 s follows t[0] = 0 s"),
-    ([0.0], "t: 1 sample cannot give qd and qdd"),
-    (1.0 - 0.01 * np.arange(50), "t: time stamps decrease throughout (a log written backwards?)"),
-    (np.linspace(1e300, 2e300, 50), "t: time stamps 2.04e+298 s apart; a sampling period from 1e-09 to 1e+06 s"),
+    # stamps that do not increase are the table reader's error, located at their line
+    (np.zeros(50), "c.csv:3:1: column 't': time stamp 0 does not follow 0 (stamps must increase)"),
+    (1.0 - 0.01 * np.arange(50), "c.csv:3:1: column 't': time stamp 0.99 does not follow 1 (stamps must increase)"),
+    # stamps that increase but cannot give rates are the rate estimate's
+    ([0.0], "c.csv: estimating the rates from q: t: 1 sample cannot give qd and qdd"),
+    (np.linspace(1e300, 2e300, 50), "c.csv: estimating the rates from q: t: time stamps 2.04e+298 s apart; "
+                                    "a sampling period from 1e-09 to 1e+06 s"),
 ])
 def test_stamps_that_cannot_give_rates_are_one_line(tmp_path, capsys, t, message):
     assert main(["loads", "2r", "--trajectory", _cycle(tmp_path / "c.csv", t), "--out", str(tmp_path / "o.csv")]) == 2
-    _one_line_error(capsys, f"c.csv: estimating the rates from q: {message}")
+    _one_line_error(capsys, message)
     assert not (tmp_path / "o.csv").exists()
