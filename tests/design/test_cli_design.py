@@ -104,7 +104,7 @@ def test_envelope_writes_parsable_outputs(tmp_path, capsys):
     assert [r["joint"] for r in rows] == ["joint1", "joint2"]
     assert float(rows[0]["peak_torque"]) == pytest.approx(env.peak_torque[0], rel=1e-9)
     states = read_rows(out / "worst_states.csv")
-    assert len(states) == 8 and states[0]["quantity"] == "torque" and float(states[0]["qdd1"]) == pytest.approx(
+    assert len(states) == 10 and states[0]["quantity"] == "torque" and float(states[0]["qdd1"]) == pytest.approx(
         env.worst_state("torque", 0)[2][0], rel=1e-9)
     assert "| joint1 |" in (out / "envelope.md").read_text()
     assert main(argv) == 2

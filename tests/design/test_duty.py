@@ -65,7 +65,7 @@ def test_duty_cycle_of_the_piecewise_cycle():
 
 RATINGS = {"axis": {
     "gear": {"ratio": 100, "rated_torque": 120.0, "rated_input_speed": 2000, "rated_life_h": 7000,
-             "repeated_peak_torque": 140.0, "required_life_h": 5000},
+             "average_torque_limit": 100.0, "repeated_peak_torque": 140.0, "required_life_h": 5000},
     "bearing": {"dynamic_rating": 25000.0, "static_rating": 30000.0, "pitch_diameter": 0.1,
                 "load_factor": 1.2, "required_life_h": 20000},
     "motor": {"peak_torque": 2.0}}}
@@ -94,7 +94,7 @@ def test_ratings_check_lives_and_utilisations_by_hand():
     p0 = max(radial + 2 * tilting / 0.1 + 0.44 * axial)            # the loads act together within a segment
     assert check.static_safety[0] == pytest.approx(30000 / p0, rel=1e-12)
     u = check.utilisation
-    assert u["gear.rated_torque"][0] == pytest.approx(t_av / 120, rel=1e-9)
+    assert u["gear.average_torque_limit"][0] == pytest.approx(t_av / 100, rel=1e-9)     # T_A, not T_N
     assert u["gear.repeated_peak_torque"][0] == pytest.approx(150 / 140)             # fails
     assert u["gear.required_life_h"][0] == pytest.approx(5000 / gear_life, rel=1e-9)
     assert u["bearing.static_rating"][0] == pytest.approx(1.5 * p0 / 30000, rel=1e-12)   # default f_s >= 1.5
@@ -134,8 +134,13 @@ def test_rates_from_positions_by_the_identification_filter():
     ({"elbow": {"gear": {"ratio": 100}}}, "no joint named 'elbow'"),
     ({"axis": {"gear": {"rated_torque": 0}}}, "gear.rated_torque: must be positive"),
     ({"axis": {"bearing": {"static_rating": -5, "pitch_diameter": 0.1}}}, "bearing.static_rating: must be positive"),
-    ({"axis": {"gear": {"rated_torq": 5}}}, "unknown key gear.rated_torq"),
-    ({"axis": {"brake": {"torque": 5}}}, "unknown table 'brake'"),
+    ({"axis": {"gear": {"rated_torq": 5}}}, r"unknown key gear.rated_torq \(did you mean gear.rated_torque\?"),
+    ({"axis": {"gear": {"limit_for_average_torque": 49}}}, "did you mean gear.average_torque_limit"),
+    ({"axis": {"brake": {"torque": 5}}}, "did you mean brake.holding_torque"),
+    ({"axis": {"clutch": {"torque": 5}}}, "unknown table 'clutch'"),
+    ({"axis": {"gear": {"estop_torque": 9, "estop_deceleration": 20}}}, "not both"),
+    ({"axis": {"motor": {"torque_speed": [[0, 2], [0, 1]]}}}, "speeds must start at 0 or more and increase"),
+    ({"axis": {"motor": {"torque_speed": [1, 2]}}}, r"expected at least two \[speed rpm, torque N m\] pairs"),
     ({"axis": {"gear": {"max_input_speed": 3000}}}, "gear.max_input_speed needs gear.ratio"),
     ({"axis": {"gear": {"ratio": "100"}}}, "expected a number"),
     ({"axis": {"gear": {"efficiency": 1.2}}}, r"in \(0, 1\]"),

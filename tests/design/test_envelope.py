@@ -71,7 +71,8 @@ def test_table_csv_and_report(tmp_path):
     path = tmp_path / "env.csv"
     env.to_csv(str(path))
     lines = path.read_text().splitlines()
-    assert lines[0] == "joint,peak_torque,peak_axial,peak_radial,peak_tilting" and lines[1].startswith("joint1,")
+    assert lines[0] == ("joint,peak_torque,peak_axial,peak_radial,peak_tilting,peak_drive_torque,gap_torque,gap_axial,"
+                        "gap_radial,gap_tilting,gap_drive_torque") and lines[1].startswith("joint1,")
     assert float(lines[1].split(",")[1]) == pytest.approx(env.peak_torque[0], rel=1e-9)
     with pytest.raises(FileExistsError):
         env.to_csv(str(path))

@@ -25,15 +25,17 @@ def test_the_readme_workflow(tmp_path, capsys):
             "--out", str(out)]
     assert main(argv) == 1
     printed = capsys.readouterr().out
-    # the 5 kg payload held out overloads the shoulder-lift gear on average, and so shortens its life
-    assert "shoulder_lift_joint gear.rated_torque" in printed and "shoulder_lift_joint gear.required_life_h" in printed
-    assert printed.count(" at ") == 2
+    # the 5 kg payload held out stays below the shoulder-lift gear's limit for average torque, but its life falls
+    # short of the 20,000 h asked for: the one failing check
+    assert "FAILED: shoulder_lift_joint gear.required_life_h at 1.14x" in printed and printed.count(" at ") == 1
     report = (out / "report.md").read_text()
     assert "FAILED" in report and "## wrist_3_joint" in report
+    assert "| `gear.average_torque_limit` | average output torque T_av (cubic mean) against T_A | 85.4" in report
     bigger = tmp_path / "bigger.toml"
     text = open(ratings).read()
     head, _, rest = text.partition("[shoulder_lift_joint.gear]")
-    rest = rest.replace("rated_torque = 67", "rated_torque = 137", 1).replace(
+    rest = rest.replace("rated_torque = 67", "rated_torque = 137", 1).replace(            # a CSF-32 class gear
+        "average_torque_limit = 108", "average_torque_limit = 216", 1).replace(
         "repeated_peak_torque = 157", "repeated_peak_torque = 333", 1).replace(
         "momentary_peak_torque = 284", "momentary_peak_torque = 647", 1)
     bigger.write_text(head + "[shoulder_lift_joint.gear]" + rest)

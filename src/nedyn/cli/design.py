@@ -1,7 +1,8 @@
-"""``nedyn size`` (a duty cycle against gear, bearing and motor ratings), ``nedyn envelope`` (the worst loads anywhere).
+"""``nedyn size`` (a duty cycle against gear, bearing, motor and brake ratings and the model's limits),
+``nedyn envelope`` (the worst loads anywhere, optionally against the ratings a worst case can be checked against).
 
-Both check every input and output path before computing; ``size`` exits 1 when a given
-rating fails, 2 for bad input; files are written whole, and replaced only with ``--force``.
+Both check every input and output path before computing; they exit 1 when a check fails, 2 for bad
+input; files are written whole, and replaced only with ``--force``.
 """
 
 from __future__ import annotations
@@ -12,42 +13,47 @@ import os
 import numpy as np
 
 from nedyn.cli.common import CLIError, parse_vector, read_motion
+from nedyn.cli.design_inputs import (
+    WRENCH_HELP,
+    add_common,
+    common_inputs,
+    file_entry,
+    per_joint,
+    with_payloads,
+    wrench_array,
+)
 from nedyn.errors import DataFileError
 from nedyn.io import atomic_write, check_writable, save_figure
-from nedyn.model.specs import load_robot, parse_payload
+from nedyn.model.specs import load_robot
 
 SIZE_OUTPUTS = ("report.md", "duty.csv", "torque_speed.png", "bearing_loads.png")
 ENVELOPE_OUTPUTS = ("envelope.csv", "envelope.md", "worst_states.csv")
 
 
-def _robot(p):
-    p.add_argument("robot", metavar="ROBOT", help="'2r' (the lecture's arm), a URDF file, or a DH table (.toml/.yaml)")
-    p.add_argument("--payload", default=None, metavar="SPEC", help="load carried by the arm: m=5,com=0,0,0.1"
-                   "[,inertia=Ixx,Iyy,Izz][,frame=NAME] (kg, m in that frame, e.g. frame=tool0)")
-    p.add_argument("--offset", nargs="+", default=None, metavar="D",
-                   help="bearing centre along each joint axis from the joint origin, m (one value, or one per joint)")
-    p.add_argument("--out", required=True, metavar="DIR", help="output folder")
-    p.add_argument("--force", action="store_true", help="overwrite existing files in DIR")
-
-
 def register(sub):
-    p = sub.add_parser("size", help="check a duty cycle against gear, bearing and motor ratings",
+    p = sub.add_parser("size", help="check a duty cycle against gear, bearing, motor and brake ratings",
                        description="Compute the joint loads along a trajectory (CSV: t, q1..qn; qd, qdd optional, "
                                    "else from q), their bearing components and the catalogue averages, and check "
-                                   "the ratings of a TOML file. Writes report.md, duty.csv, torque_speed.png and "
-                                   "bearing_loads.png into --out. Exit 0: every given rating holds; 1: one fails.")
-    _robot(p)
+                                   "the ratings of a TOML file and the model's own effort and velocity limits. "
+                                   "Writes report.md, duty.csv, torque_speed.png and bearing_loads.png into --out. "
+                                   "Exit 0: every check holds; 1: one fails.")
+    add_common(p)
     p.add_argument("--trajectory", required=True, metavar="FILE.csv", help="the cycle")
-    p.add_argument("--ratings", default=None, metavar="FILE.toml", help="gear, bearing and motor ratings per joint")
+    p.add_argument("--ratings", default=None, metavar="FILE.toml", help="gear, bearing, motor and brake ratings")
+    p.add_argument("--wrench", action="append", default=[], metavar="SPEC", help=WRENCH_HELP)
     p.add_argument("--smoothing", type=float, default=0.1, metavar="SECONDS",
                    help="derivative filter window when qd, qdd come from q (default 0.1)")
     p.set_defaults(func=run_size)
 
     p = sub.add_parser("envelope", help="the worst joint loads anywhere in the workspace",
-                       description="Sample positions, speeds and accelerations quasi-randomly within bounds, keep "
-                                   "the worst torque, axial and radial force and tilting moment of every joint, "
-                                   "refine them, and write envelope.csv, envelope.md and worst_states.csv into --out.")
-    _robot(p)
+                       description="Sample positions, speeds and accelerations quasi-randomly within bounds in two "
+                                   "independent streams, keep the K worst torque, axial and radial force, tilting "
+                                   "moment and drive torque of every joint, refine them all, and sample more until "
+                                   "the streams agree within --rtol; write envelope.csv, envelope.md and "
+                                   "worst_states.csv into --out. With --ratings, check the worst values against the "
+                                   "momentary peak torque, static safety, allowable tilting moment, brake and the "
+                                   "model's limits (exit 1 when one fails).")
+    add_common(p)
     p.add_argument("--samples", default="1e6", metavar="N", help="number of sampled states (default 1e6)")
     p.add_argument("--qdd-max", nargs="+", default=None, metavar="A",
                    help="|qdd| bound, rad/s^2 (one, or per joint); required")
@@ -56,6 +62,10 @@ def register(sub):
     p.add_argument("--q-range", nargs="+", default=None, metavar="LO,HI",
                    help="position range per joint, lo1,hi1 lo2,hi2 ... (default: the model's limits)")
     p.add_argument("--seed", type=int, default=0, help="seed of the quasi-random samples (default 0)")
+    p.add_argument("--rtol", type=float, default=0.01, help="the two streams' worst values agree within this "
+                   "(relative, default 0.01)")
+    p.add_argument("--max-samples", default=None, metavar="N", help="budget of states (default 4 x --samples)")
+    p.add_argument("--ratings", default=None, metavar="FILE.toml", help="check the worst values against these")
     where = p.add_mutually_exclusive_group()
     where.add_argument("--scheduler", default=None, metavar="ADDRESS", help="run on this Dask scheduler")
     where.add_argument("--workers", type=int, default=None, metavar="N", help="run on N local Dask worker processes")
@@ -65,21 +75,16 @@ def register(sub):
 
 
 def _prepare(args, names):
-    robot = load_robot(args.robot)
-    if args.payload:
-        robot = robot.with_payload(**parse_payload(args.payload))
-    offset = 0.0 if args.offset is None else _per_joint(args.offset, "--offset", robot.n)
+    """(robot as loaded with its payloads, ratings, offsets (n,), paths): everything checked before any work."""
+    from nedyn.design.ratings import offsets, parse_ratings
+
+    robot = with_payloads(load_robot(args.robot), args.payload)
+    ratings = parse_ratings(robot, args.ratings) if args.ratings else {}
+    given = None if args.offset is None else per_joint(args.offset, "--offset", robot.n)
+    centres = offsets(robot, ratings, given)
     paths = {name: os.path.join(args.out, name) for name in names}
     check_writable(list(paths.values()), args.force)
-    return robot, offset, paths
-
-
-def _per_joint(tokens, what, n):
-    """One number for every joint or one per joint."""
-    text = " ".join(tokens)
-    if len(text.replace(",", " ").split()) == 1:
-        return np.full(n, parse_vector(tokens, what, 1)[0])
-    return parse_vector(tokens, what, n)
+    return robot, ratings, centres, paths
 
 
 def _read_cycle(path, robot, smoothing):
@@ -91,34 +96,43 @@ def _read_cycle(path, robot, smoothing):
     return t, q, qd, qdd
 
 
+def _size_inputs(args, robot, centres):
+    rows = common_inputs(args, robot, centres)
+    rows += [("trajectory", file_entry(args.trajectory)),
+             ("ratings", file_entry(args.ratings) if args.ratings else "none (only the model's limits checked)")]
+    rows += [("process wrench", spec) for spec in args.wrench] or [("process wrench", "none")]
+    rows.append(("rates from q", f"Savitzky-Golay window {args.smoothing:g} s, where the file has no qd, qdd"))
+    return rows
+
+
 def run_size(args):
     from nedyn.design import duty_cycle
-    from nedyn.design.ratings import parse_ratings
+    from nedyn.design.report import sizing_report
     from nedyn.plotting.design import plot_bearing_loads, plot_torque_speed
 
-    robot, offset, paths = _prepare(args, SIZE_OUTPUTS)
-    if args.ratings:
-        parse_ratings(robot, args.ratings)            # bad ratings: an error before any work
+    robot, _, centres, paths = _prepare(args, SIZE_OUTPUTS)
     t, q, qd, qdd = _read_cycle(args.trajectory, robot, args.smoothing)
+    f_ext = wrench_array(robot, t, args.wrench)
     try:
-        duty = duty_cycle(robot, t, q, qd, qdd, offset=offset, smoothing=args.smoothing)
+        duty = duty_cycle(robot, t, q, qd, qdd, f_ext=f_ext, offset=centres, f_ext_axes="local",
+                          smoothing=args.smoothing, joint_dynamics=None if args.joint_dynamics == "on" else False)
     except ValueError as exc:
         raise CLIError(f"{args.trajectory}: {exc}") from None
-    check = duty.check(args.ratings) if args.ratings else None
-    report = duty.report() + ("\n" + check.report() if check else "\nNo ratings given (--ratings): nothing checked.\n")
-    atomic_write(paths["report.md"], report, args.force)
-    duty.to_csv(paths["duty.csv"], force=args.force)
+    check = duty.check(args.ratings or {})
+    atomic_write(paths["report.md"], sizing_report(check, check.duty.report(), _size_inputs(args, robot, centres)),
+                 args.force)
+    check.duty.to_csv(paths["duty.csv"], force=args.force)
     from nedyn.plotting.core import pyplot
 
     for plot, name in ((plot_torque_speed, "torque_speed.png"), (plot_bearing_loads, "bearing_loads.png")):
-        figure = plot(duty, check)
+        figure = plot(check.duty, check)
         save_figure(figure, paths[name], args.force)
         pyplot().close(figure)
-    verdict = "no ratings given" if check is None else ("every given rating holds" if check.passed else "FAILED: " + (
-        "; ".join(f"{joint} {name} at {u:.3g}x" for joint, name, u in check.failures())))
+    verdict = ("every check holds" if check.passed else "FAILED: " + "; ".join(
+        f"{joint} {name} at {u:.3g}x" for joint, name, u in check.failures()))
     print(f"nedyn size: {robot.name}, {t.size} samples over {t[-1] - t[0]:.4g} s: {verdict}")
     print(f"wrote {', '.join(sorted(paths.values()))}")
-    return 0 if check is None or check.passed else 1
+    return 0 if check.passed else 1
 
 
 def _q_range(tokens, n):
@@ -128,53 +142,100 @@ def _q_range(tokens, n):
     return values.reshape(n, 2)
 
 
-def _samples(text):
+def _count(text, what):
     try:
-        value = float(text)
+        return float(text)
     except ValueError:
-        raise CLIError(f"--samples: expected a number such as 1e6, got {text!r}") from None
-    return value
+        raise CLIError(f"{what}: expected a number such as 1e6, got {text!r}") from None
 
 
-def run_envelope(args):
-    from nedyn.design import load_envelope
+def _bounds(args, robot, ratings):
+    """(qd, qdd, q_range) of the command line, checked (and the e-stops the ratings need) before a cluster starts."""
     from nedyn.design.envelope import sampling_box
 
     if args.qdd_max is None:
         raise CLIError("--qdd-max: required, the bound on |qdd| (rad/s^2; one value, or one per joint)")
-    robot, offset, paths = _prepare(args, ENVELOPE_OUTPUTS)
-    qdd = _per_joint(args.qdd_max, "--qdd-max", robot.n)
-    qd = None if args.qd_max is None else _per_joint(args.qd_max, "--qd-max", robot.n)
+    qdd = per_joint(args.qdd_max, "--qdd-max", robot.n)
+    qd = None if args.qd_max is None else per_joint(args.qd_max, "--qd-max", robot.n)
     q_range = _q_range(args.q_range, robot.n)
     try:
-        sampling_box(robot, qd, qdd, q_range)         # bad bounds: an error before a cluster starts
+        sampling_box(robot, qd, qdd, q_range)
     except ValueError as exc:
         name, _, rest = str(exc).partition(":")
         raise CLIError(f"--{name.replace('_', '-')}:{rest}") from None
-    samples = _samples(args.samples)
+    for j, r in ratings.items():
+        a = r.get("gear.estop_deceleration")
+        if a is not None and a > qdd[j]:
+            raise CLIError(f"{args.ratings}: joint '{robot.joint_names[j]}': gear.estop_deceleration {a:g} rad/s^2 "
+                           f"needs --qdd-max of at least {a:g} for that joint (the envelope must hold the emergency "
+                           f"stop's states; got {qdd[j]:g}), or give gear.estop_torque")
+    return qd, qdd, q_range
+
+
+def _envelope_inputs(args, robot, env):
+    rows = common_inputs(args, robot, env.offset)
+    rows += [("samples", f"{_count(args.samples, '--samples'):g} asked, {env.samples} evaluated (seed {env.seed}, "
+                         f"two streams)"),
+             ("qdd_max (rad/s², m/s²)", ", ".join(f"{v:g}" for v in env.qdd_max)),
+             ("qd_max (rad/s, m/s)", ", ".join(f"{v:g}" for v in env.qd_max)),
+             ("q range (rad, m)", ", ".join(f"[{lo:.4g}, {hi:.4g}]" for lo, hi in env.q_range)),
+             ("rtol", f"{env.rtol:g}"),
+             ("ratings", file_entry(args.ratings) if args.ratings else "none")]
+    return rows
+
+
+def _envelope_text(env, check, inputs):
+    from nedyn.design.report import inputs_section
+
+    head = check.report() + "\n" if check is not None else ""
+    return head + inputs_section(inputs) + "\n" + (env.report().replace("# ", "## ", 1) if head else env.report())
+
+
+def _summary(env):
+    for j, body in enumerate(env.robot.bodies):
+        torque = "N m" if body.joint_type == "revolute" else "N"
+        gap = max(float(env.gap[name][j]) for name in env.gap)
+        print(f"  {body.joint}: torque {env.peak_torque[j]:.4g} {torque}, axial {env.peak_axial[j]:.4g} N, radial "
+              f"{env.peak_radial[j]:.4g} N, tilting {env.peak_tilting[j]:.4g} N m, drive torque "
+              f"{env.peak_drive_torque[j]:.4g} {torque}; streams within {100 * gap:.2g} %")
+
+
+def run_envelope(args):
+    from nedyn.design import load_envelope
+
+    robot, ratings, centres, paths = _prepare(args, ENVELOPE_OUTPUTS)
+    qd, qdd, q_range = _bounds(args, robot, ratings)
+    samples = _count(args.samples, "--samples")
+    max_samples = None if args.max_samples is None else _count(args.max_samples, "--max-samples")
+    if not (np.isfinite(args.rtol) and args.rtol > 0):
+        raise CLIError(f"--rtol: expected a positive number, got {args.rtol}")
     if args.workers is not None and args.workers < 1:
         raise CLIError(f"--workers: expected at least 1, got {args.workers}")
     client, cluster = _connect(args)
     try:
-        env = load_envelope(robot, samples=samples, qd_max=qd, qdd_max=qdd, q_range=q_range, offset=offset,
-                            seed=args.seed, client=client)
+        env = load_envelope(robot, samples=samples, qd_max=qd, qdd_max=qdd, q_range=q_range, offset=centres,
+                            seed=args.seed, client=client, rtol=args.rtol, max_samples=max_samples,
+                            joint_dynamics=None if args.joint_dynamics == "on" else False)
     finally:
         if client is not None:
             client.close()
         if cluster is not None:
             cluster.close()
+    check = env.check(args.ratings) if args.ratings else None
     from nedyn.design.tables import write_table_csv
 
     env.to_csv(paths["envelope.csv"], force=args.force)
     write_table_csv(paths["worst_states.csv"], env.worst_states_columns(), args.force)
-    atomic_write(paths["envelope.md"], env.report(), args.force)
+    atomic_write(paths["envelope.md"], _envelope_text(env, check, _envelope_inputs(args, robot, env)), args.force)
     print(f"nedyn envelope: {robot.name}, {env.samples} states" + (f" on {args.scheduler}" if args.scheduler else "")
-          + (f" on {args.workers} local workers" if args.workers else ""))
-    for j, joint in enumerate(robot.joint_names):
-        print(f"  {joint}: torque {env.peak_torque[j]:.4g}, axial {env.peak_axial[j]:.4g} N, radial "
-              f"{env.peak_radial[j]:.4g} N, tilting {env.peak_tilting[j]:.4g} N m")
+          + (f" on {args.workers} local workers" if args.workers else "")
+          + (", converged" if env.converged else f", NOT converged within the budget (rtol {env.rtol:g})"))
+    _summary(env)
+    if check is not None:
+        print("  ratings: " + ("every check holds" if check.passed else "FAILED: " + "; ".join(
+            f"{joint} {name} at {u:.3g}x" for joint, name, u in check.failures())))
     print(f"wrote {', '.join(sorted(paths.values()))}")
-    return 0
+    return 1 if check is not None and not check.passed else 0
 
 
 def _connect(args):

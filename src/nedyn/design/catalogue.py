@@ -105,3 +105,65 @@ def static_safety(static_rating, static_load):
     p0 = np.asarray(static_load, dtype=float)
     with np.errstate(divide="ignore"):
         return np.where(p0 > 0, static_rating / np.where(p0 > 0, p0, 1.0), np.inf)
+
+
+FLEXINGS_AT_MOMENTARY_PEAK = 1.0e4      # flexspline flexings allowed at the momentary peak torque (HD: 10^4)
+
+
+def allowed_impacts(output_speed_rpm, ratio, duration):
+    """Impacts a strain-wave gear allows at its momentary peak torque: N = 10^4 / (2 n i t / 60), at most 10^4.
+
+    ``output_speed_rpm`` n (the output speed at the impact, rpm), ``ratio`` i, ``duration`` t (s) of one
+    impact: (n i / 60) t wave-generator turns per impact, each flexing the flexspline twice, against the
+    10^4 flexings the catalogue allows; a still gear (n = 0) gets the bound 10^4.
+    """
+    turns = 2.0 * np.asarray(output_speed_rpm, dtype=float) * ratio * duration / 60.0
+    with np.errstate(divide="ignore"):
+        return np.minimum(FLEXINGS_AT_MOMENTARY_PEAK / turns, FLEXINGS_AT_MOMENTARY_PEAK)
+
+
+def oscillating_life_h(dynamic_rating, load_factor, equivalent_load, oscillations_per_minute, half_angle_deg):
+    """Cross-roller bearing life in oscillating motion L_oc = 10^6 / (60 n_1) (90 / theta) (C / (f_w P_c))^(10/3) (h).
+
+    ``oscillations_per_minute`` n_1 (cpm, one oscillation = there and back), ``half_angle_deg`` theta (deg,
+    the amplitude: the swing is 2 theta).  It is :func:`bearing_life_h` at n_1 theta / 90 rpm, the
+    revolutions an oscillation of amplitude theta turns per minute.
+    """
+    n_1, theta = np.asarray(oscillations_per_minute, dtype=float), np.asarray(half_angle_deg, dtype=float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        life = 1e6 / (60.0 * n_1) * (90.0 / theta) * (dynamic_rating / (load_factor * equivalent_load)) \
+            ** ROLLER_EXPONENT
+    return np.where((n_1 > 0) & (theta > 0) & (np.asarray(equivalent_load) > 0), life, np.inf)
+
+
+def thermal_peak(load, dt, time_constant):
+    """The largest winding temperature rise over a cycle repeated for ever, as a fraction of the allowed rise.
+
+    First-order model tau dtheta/dt = u - theta, u = (T / T_rated)^2 held over each sample's ``dt``
+    (s): theta <- u + (theta - u) exp(-dt / tau) exactly per sample.  The cycle map is affine,
+    theta_end = a theta_start + b, so the periodic state starts at b / (1 - a); the cycle is then
+    run from there and its largest theta returned.  ``load`` u is (samples, ...) and ``dt`` (samples,).
+    tau -> infinity gives (T_rms / T_rated)^2, tau -> 0 (T_peak / T_rated)^2.
+    """
+    u = np.asarray(load, dtype=float)
+    dt = np.asarray(dt, dtype=float)
+    rise = -np.expm1(-dt / time_constant)            # 1 - exp(-dt / tau), exact also for dt << tau
+    rise = rise.reshape(rise.shape + (1,) * (u.ndim - 1))
+    b = np.zeros(u.shape[1:])
+    for k in range(u.shape[0]):                      # theta <- theta + (u - theta) (1 - exp(-dt / tau)), from 0
+        b = b + (u[k] - b) * rise[k]
+    a_complement = -np.expm1(-np.sum(dt) / time_constant)      # 1 - a, a = exp(-cycle / tau)
+    theta = b / a_complement if a_complement > 0 else u[0] * np.ones(u.shape[1:])
+    peak = theta.copy()
+    for k in range(u.shape[0]):
+        theta = theta + (u[k] - theta) * rise[k]
+        peak = np.maximum(peak, theta)
+    return peak
+
+
+def available_torque(speed_rpm, points):
+    """Torque available at each |speed| from a torque-speed curve ``points`` ((rpm, N m), ...): linear between
+    points, the first point's torque below it, none (0) beyond the last point."""
+    speeds, torques = (np.array(p, dtype=float) for p in zip(*points, strict=True))
+    speed = np.abs(np.asarray(speed_rpm, dtype=float))
+    return np.where(speed <= speeds[-1], np.interp(speed, speeds, torques), 0.0)

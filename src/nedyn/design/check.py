@@ -1,45 +1,34 @@
-"""Checking a duty cycle against gear, bearing and motor ratings: utilisations, lives, static safety.
+"""Checking a duty cycle against gear, bearing, motor and brake ratings and the model's limits.
 
 Each check compares one number of the cycle with one rating; its utilisation is value / limit,
-so a check holds at utilisation <= 1.  The formulas are those of :mod:`nedyn.design.catalogue`
-(and docs/design-loads.md).
+so a check holds at utilisation <= 1.  The rules are those of :mod:`nedyn.design.gear`,
+:mod:`nedyn.design.bearing`, :mod:`nedyn.design.drive` and :mod:`nedyn.design.catalogue`
+(and docs/design-loads.md); the checks are listed in :data:`nedyn.design.ratings.CHECKS`.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from nedyn.design import catalogue
-from nedyn.design.ratings import DEFAULTS, parse_ratings
-from nedyn.design.tables import markdown_table, number
-from nedyn.dynamics.components import BearingLoads, local_components
+from nedyn.design import bearing, drive, gear
+from nedyn.design.ratings import CHECKS, DEFAULTS, offsets, parse_ratings
 
 if TYPE_CHECKING:
+    import os
+
     from numpy.typing import NDArray
 
-# check -> (what the cycle gives, unit); value / limit is the utilisation
-CHECKS = {
-    "gear.rated_torque": ("average output torque T_av (cubic mean)", "N m"),
-    "gear.repeated_peak_torque": ("peak output torque", "N m"),
-    "gear.momentary_peak_torque": ("peak output torque", "N m"),
-    "gear.max_input_speed": ("peak input speed", "rpm"),
-    "gear.max_average_input_speed": ("average input speed", "rpm"),
-    "gear.required_life_h": ("required life against the gear's life", "h"),
-    "bearing.static_rating": ("min_static_safety x P0 against C0", "N"),
-    "bearing.allowable_tilting_moment": ("peak tilting moment", "N m"),
-    "bearing.required_life_h": ("required life against the bearing's L10", "h"),
-    "motor.rated_torque": ("rms motor torque", "N m"),
-    "motor.peak_torque": ("peak motor torque", "N m"),
-    "motor.max_speed": ("peak motor speed", "rpm"),
-}
+    from nedyn.dynamics.components import BearingLoads
+
+STILL_SPEED = 1e-6       # rad/s (m/s): a joint whose |qd| never exceeds this over the cycle does not move
 
 
 @dataclass(frozen=True, eq=False)
 class RatingCheck:
-    """The result of ``DutyCycle.check(ratings)``.
+    """The result of ``DutyCycle.check(ratings)`` (or ``LoadEnvelope.check(ratings)``).
 
     Attributes
     ----------
@@ -49,25 +38,41 @@ class RatingCheck:
         The validated ratings: joint index -> {dotted rating name: value}, in the units of
         ``docs/design-loads.md``.
     passed : bool
-        Every given rating holds.
+        Every check made holds.
     utilisation, values, limits : dict
-        Check name -> ``(n,)`` array (NaN where not checked), in the check's own unit (listed in
-        the report); utilisation = value / limit, dimensionless.
+        Check name (:data:`nedyn.design.ratings.CHECKS`) -> ``(n,)`` array (NaN where not checked), in
+        the check's own unit (listed in the report); utilisation = value / limit, dimensionless.
     limiting : list
         Per joint, the most-used check (None where nothing is checked).
     gear_life_h, bearing_life_h : ndarray (n,)
-        Rated lives (hours), NaN where the ratings needed are missing.
+        Rated lives (hours of the cycle repeated), NaN where the ratings needed are missing or the
+        joint does not move.
     static_safety : ndarray (n,)
         Static safety factor of each bearing (dimensionless), NaN where the ratings needed are missing.
     notes : list of str
         What was not checked or assumed.
     loads : BearingLoads
-        The loads along the cycle with each rated bearing's own offset.
+        The loads along the cycle at the bearing centres used (None for an envelope).
+    duty : DutyCycle
+        The cycle checked, its bearing centres those of the ratings (None for an envelope).
+    moving : ndarray (n,) of bool
+        Whether the joint moves: max |qd| above ``STILL_SPEED`` (1e-6 rad/s, m/s) over the cycle.
+    oscillation_angle_deg : ndarray (n,)
+        Half-angle theta (deg) of a rated bearing's joint that swings within less than a turn, else NaN.
+    impact_torque, allowed_impacts : ndarray (n,)
+        The gear's impact torque (N m) and the impacts it allows at its momentary peak, NaN where not known.
+    motor_torque : ndarray (N, n)
+        The motor's torque along the cycle (N m, signed, at the motor shaft: the gear ratio, its
+        efficiencies and the rotor inertia of the ratings), NaN for a joint without ratings.
+    prismatic : tuple of bool
+        Per joint (for the units of the model's limits).
+    title : str
+        What was checked ("duty cycle" or "envelope").
     """
 
     robot_name: str
     joint_names: list[str]
-    ratings: dict[int, dict[str, float]]
+    ratings: dict[int, dict[str, Any]]
     utilisation: dict[str, NDArray[np.float64]]
     values: dict[str, NDArray[np.float64]]
     limits: dict[str, NDArray[np.float64]]
@@ -77,6 +82,14 @@ class RatingCheck:
     static_safety: NDArray[np.float64]
     notes: list[str]
     loads: BearingLoads | None = None
+    duty: Any | None = None
+    moving: NDArray[np.bool_] = field(default_factory=lambda: np.zeros(0, dtype=bool))
+    oscillation_angle_deg: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
+    impact_torque: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
+    allowed_impacts: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
+    motor_torque: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 0)))
+    prismatic: tuple[bool, ...] = ()
+    title: str = "duty cycle"
 
     @property
     def passed(self) -> bool:
@@ -87,125 +100,86 @@ class RatingCheck:
         return [(self.joint_names[j], name, float(u[j])) for name, u in self.utilisation.items()
                 for j in np.flatnonzero(u > 1.0)]
 
+    def checked(self, j: int) -> list[str]:
+        """The checks made at joint j, in the order of :data:`~nedyn.design.ratings.CHECKS`."""
+        return [name for name in CHECKS if np.isfinite(self.utilisation[name][j])]
+
     def report(self) -> str:
-        """Markdown: verdict, one table of checks per rated joint, the lives, what was not checked."""
-        lines = [f"# Ratings check of {self.robot_name}: {'PASSED' if self.passed else 'FAILED'}", ""]
-        for joint, name, u in self.failures():
-            lines.append(f"- **fails**: joint {joint}, {name} at {u:.3g}x its limit")
-        for j, joint in enumerate(self.joint_names):
-            if j not in self.ratings:
-                continue
-            rows = [[name, CHECKS[name][0], f"{number(self.values[name][j])} {CHECKS[name][1]}",
-                     f"{number(self.limits[name][j])} {CHECKS[name][1]}", number(self.utilisation[name][j], 3),
-                     "ok" if self.utilisation[name][j] <= 1 else "**FAILS**"]
-                    for name in CHECKS if np.isfinite(self.utilisation[name][j])]
-            lines += ["", f"## {joint}", "", f"Gear life {number(self.gear_life_h[j])} h; bearing L10 "
-                      f"{number(self.bearing_life_h[j])} h; static safety f_s = {number(self.static_safety[j], 3)}; "
-                      f"most used: {self.limiting[j] or 'nothing checked'}.", ""]
-            if rows:
-                lines.append(markdown_table(["check", "what", "cycle", "limit", "utilisation", ""], rows))
-        lines += ["", "(—: not computed, the ratings it needs are not given.)", "", "## Not checked or assumed", ""]
-        lines += [f"- {note}" for note in self.notes]
-        return "\n".join(lines) + "\n"
+        """Markdown: the verdict, a summary table across joints, then per joint its checks, lives and notes."""
+        from nedyn.design.report import check_report
+
+        return check_report(self)
 
 
-def _bearing(duty, ratings):
-    """Bearing loads along the cycle with each rated joint's own bearing offset."""
-    offset = duty.loads.offset.copy()
-    for j, r in ratings.items():
-        offset[j] = r.get("bearing.offset", offset[j])
-    if np.array_equal(offset, duty.loads.offset):
-        return duty.loads
-    axial, radial, tilting, torque = local_components(duty.robot, duty.joint_loads.force, duty.joint_loads.moment,
-                                                      offset)
-    return BearingLoads(axial=axial, radial=radial, tilting=tilting, torque=torque, offset=offset)
+def assemble(names: list[str], ratings: dict[int, dict[str, Any]], found: dict[int, dict[str, tuple[float, float]]],
+             lives: dict[str, NDArray[np.float64]], notes: list[str], **extra: Any) -> RatingCheck:
+    """A :class:`RatingCheck` from ``found[j] = {check: (value, limit)}`` and per-joint extras."""
+    n = len(names)
+    values, limits = ({name: np.full(n, np.nan) for name in CHECKS} for _ in range(2))
+    for j, checks in found.items():
+        for name, (value, limit) in checks.items():
+            values[name][j], limits[name][j] = value, limit
+    with np.errstate(divide="ignore", invalid="ignore"):
+        utilisation = {name: np.where(values[name] == 0, 0.0, values[name] / limits[name]) for name in CHECKS}
+    table = np.array([utilisation[name] for name in CHECKS])
+    limiting = [None if np.all(np.isnan(col)) else list(CHECKS)[int(np.nanargmax(col))] for col in table.T]
+    return RatingCheck(joint_names=names, ratings=ratings, utilisation=utilisation, values=values, limits=limits,
+                       limiting=limiting, notes=notes, **lives, **extra)
 
 
-def _gear_and_motor(duty, j, r):
-    """{check: (value, limit)} of joint j's gear and motor ratings, and the gear's life (h)."""
-    dt, rpm = duty.durations, catalogue.RPM_PER_RAD_S
-    ratio, eta = r.get("gear.ratio", 1.0), r.get("gear.efficiency", DEFAULTS["gear.efficiency"])
-    motor_torque = np.abs(duty.tau[:, j]) / (ratio * eta)
-    average_input = ratio * duty.average_speed[j] * rpm
-    cycle = {
-        "gear.rated_torque": duty.average_torque[j], "gear.repeated_peak_torque": duty.peak_torque[j],
-        "gear.momentary_peak_torque": duty.peak_torque[j], "gear.max_input_speed": ratio * duty.peak_speed[j] * rpm,
-        "gear.max_average_input_speed": average_input,
-        "motor.rated_torque": np.sqrt(np.sum(dt * motor_torque ** 2) / np.sum(dt)),
-        "motor.peak_torque": motor_torque.max(), "motor.max_speed": ratio * duty.peak_speed[j] * rpm,
-    }
-    out = {name: (cycle[name], r[name]) for name in cycle if name in r}
-    life = np.nan
-    if all(k in r for k in ("gear.ratio", "gear.rated_torque", "gear.rated_input_speed", "gear.rated_life_h")):
-        life = float(catalogue.gear_life_h(r["gear.rated_life_h"], r["gear.rated_input_speed"], average_input,
-                                           r["gear.rated_torque"], duty.average_torque[j]))
-        if "gear.required_life_h" in r:
-            out["gear.required_life_h"] = (r["gear.required_life_h"], life)
-    return out, life
-
-
-def _output_bearing(duty, j, r, bearing):
-    """{check: (value, limit)} of joint j's bearing ratings, its L10 life (h) and static safety."""
-    axial, radial, tilting = (x[:, j] for x in (bearing.axial, bearing.radial, bearing.tilting))
-    out, life, safety = {}, np.nan, np.nan
-    if "bearing.allowable_tilting_moment" in r:
-        out["bearing.allowable_tilting_moment"] = (tilting.max(), r["bearing.allowable_tilting_moment"])
-    if "bearing.pitch_diameter" not in r:
-        return out, life, safety
-    d_p = r["bearing.pitch_diameter"]
-    if "bearing.static_rating" in r:
-        p0 = catalogue.static_equivalent_load(axial, radial, tilting, d_p).max()
-        safety = float(catalogue.static_safety(r["bearing.static_rating"], p0))
-        least = r.get("bearing.min_static_safety", DEFAULTS["bearing.min_static_safety"])
-        out["bearing.static_rating"] = (least * p0, r["bearing.static_rating"])
-    if "bearing.dynamic_rating" in r:
-        moving = np.abs(duty.qd[:, j]) * duty.durations
-        averages = [catalogue.weighted_power_mean(x, moving, catalogue.ROLLER_EXPONENT)
-                    for x in (axial, radial, tilting)]
-        p_c = catalogue.dynamic_equivalent_load(*averages, d_p)
-        life = float(catalogue.bearing_life_h(r["bearing.dynamic_rating"],
-                                              r.get("bearing.load_factor", DEFAULTS["bearing.load_factor"]), p_c,
-                                              duty.average_speed[j] * catalogue.RPM_PER_RAD_S))
-        if "bearing.required_life_h" in r:
-            out["bearing.required_life_h"] = (r["bearing.required_life_h"], life)
-    return out, life, safety
-
-
-def _notes(duty, ratings):
+def _notes(duty, ratings, moving):
     notes = []
-    for j, joint in enumerate(duty.robot.joint_names):
+    robot = duty.robot
+    for j, joint in enumerate(robot.joint_names):
         r = ratings.get(j)
+        if not moving[j]:
+            notes.append(f"joint {joint}: not moving (max |qd| = {duty.peak_speed[j]:.3g} <= {STILL_SPEED:g} rad/s "
+                         "over the cycle): no lives, no average-torque check")
         if r is None:
-            notes.append(f"joint {joint}: no ratings given, nothing checked")
+            notes.append(f"joint {joint}: no ratings given, only the model's limits checked")
             continue
-        if any(k.startswith("motor.") for k in r) and "gear.ratio" not in r:
-            notes.append(f"joint {joint}: no gear.ratio: the motor is taken as direct drive (ratio 1)")
-        missing = [name for name in CHECKS if name not in r]
+        notes += gear.gear_notes(joint, r, bool(moving[j])) + bearing.bearing_notes(duty, joint, j, r, bool(moving[j]))
+        notes += drive.drive_notes(robot, joint, j, r, duty.joint_dynamics)
+        missing = [name for name, (*_, keys) in CHECKS.items() if keys and not any(k in r for k in keys)]
         if missing:
             notes.append(f"joint {joint}: not checked (rating not given): {', '.join(missing)}")
         for key in ("bearing.load_factor", "bearing.min_static_safety", "gear.efficiency"):
-            if key not in r and any(k.startswith(key.split(".")[0]) for k in r):
+            if key not in r and any(k.startswith(key.split(".")[0]) for k in r) \
+                    and not (key == "gear.efficiency" and "gear.efficiency_forward" in r):
                 notes.append(f"joint {joint}: {key} = {DEFAULTS[key]:g} (default)")
     return notes
 
 
-def check_ratings(duty, source):
-    """Check ``duty`` (a :class:`DutyCycle`) against ratings (a dict or TOML path): a :class:`RatingCheck`."""
-    n = duty.robot.n
-    ratings = parse_ratings(duty.robot, source)
-    bearing = _bearing(duty, ratings)
-    values, limits = ({name: np.full(n, np.nan) for name in CHECKS} for _ in range(2))
-    lives = np.full((3, n), np.nan)
-    for j, r in ratings.items():
-        gear, lives[0, j] = _gear_and_motor(duty, j, r)
-        output, lives[1, j], lives[2, j] = _output_bearing(duty, j, r, bearing)
-        for name, (value, limit) in {**gear, **output}.items():
-            values[name][j], limits[name][j] = value, limit
-    with np.errstate(divide="ignore", invalid="ignore"):
-        utilisation = {name: values[name] / limits[name] for name in CHECKS}
-    table = np.array([utilisation[name] for name in CHECKS])
-    limiting = [None if np.all(np.isnan(col)) else list(CHECKS)[int(np.nanargmax(col))] for col in table.T]
-    return RatingCheck(robot_name=duty.robot.name, joint_names=duty.robot.joint_names, ratings=ratings,
-                       utilisation=utilisation, values=values, limits=limits, limiting=limiting,
-                       gear_life_h=lives[0], bearing_life_h=lives[1], static_safety=lives[2],
-                       notes=_notes(duty, ratings), loads=bearing)
+def check_ratings(duty: Any, source: dict[str, Any] | str | os.PathLike[str]) -> RatingCheck:
+    """Check ``duty`` (a :class:`DutyCycle`) against ratings (a dict or TOML path): a :class:`RatingCheck`.
+
+    The cycle is first split at the ratings' bearing offsets (``bearing.offset``, else the cycle's
+    own), so that every number reported and plotted is at the same bearing centre."""
+    robot = duty.robot
+    ratings = parse_ratings(robot, source)
+    centres = offsets(robot, ratings)
+    unrated = [j for j in range(robot.n) if "bearing.offset" not in ratings.get(j, {})]
+    centres[unrated] = duty.loads.offset[unrated]
+    duty = duty.at_offsets(centres)
+    moving = duty.peak_speed > STILL_SPEED
+    n = robot.n
+    lives = {name: np.full(n, np.nan) for name in ("gear_life_h", "bearing_life_h", "static_safety")}
+    extra = {name: np.full(n, np.nan) for name in ("oscillation_angle_deg", "impact_torque", "allowed_impacts")}
+    holding = np.abs(drive.static_torque(duty)).max(axis=0) if any("brake.holding_torque" in r
+                                                                     for r in ratings.values()) else np.zeros(n)
+    found, motor = {}, np.full(duty.tau.shape, np.nan)
+    for j in range(n):
+        checks = drive.model_checks(robot, j, float(np.abs(duty.tau[:, j]).max()), float(duty.peak_speed[j]))
+        r = ratings.get(j)
+        if r is not None:
+            gear_found, gear_extra = gear.gear_checks(duty, j, r, bool(moving[j]))
+            bearing_found, bearing_extra = bearing.bearing_checks(duty, j, r, bool(moving[j]))
+            checks.update({**gear_found, **bearing_found, **drive.motor_checks(duty, j, r),
+                           **drive.brake_check(float(holding[j]), j, r)})
+            motor[:, j] = drive.motor_torque(duty.tau[:, j], duty.qd[:, j], duty.qdd[:, j], r)
+            for name, value in {**gear_extra, **bearing_extra}.items():
+                (lives if name in lives else extra)[name][j] = value
+        found[j] = checks
+    return assemble(robot.joint_names, ratings, found, lives, _notes(duty, ratings, moving), robot_name=robot.name,
+                    loads=duty.loads, duty=duty, moving=moving, motor_torque=motor,
+                    prismatic=tuple(b.joint_type == "prismatic" for b in robot.bodies), **extra)

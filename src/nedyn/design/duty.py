@@ -57,14 +57,15 @@ class DutyCycle:
     Attributes
     ----------
     robot : Robot
-        The robot the cycle was computed for, payload included.
+        The robot the cycle was computed for, payload included (without joint friction and armature
+        when ``joint_dynamics`` is False).
     t : ndarray (N,)
         Time stamps (s).
     q, qd, qdd : ndarray (N, n)
         The motion: joint positions (rad, m), velocities (rad/s, m/s), accelerations (rad/s^2, m/s^2).
     tau : ndarray (N, n)
-        Joint torques (N m, N) by inverse dynamics, the model's friction and armature included:
-        what the drive supplies.
+        Joint torques (N m, N) by inverse dynamics, the model's friction and armature included
+        unless ``joint_dynamics`` is False: what the drive supplies.
     joint_loads : JointLoads
         The joint reaction loads along the motion, in local axes (each joint's own frame).
     loads : BearingLoads
@@ -77,6 +78,10 @@ class DutyCycle:
         Peak bearing loads (axial and radial force N, tilting moment N m) and when they occur (s).
     average_axial, average_radial, average_tilting : ndarray (n,)
         Speed-weighted 10/3-power means, as bearing catalogues ask (N, N, N m).
+    joint_dynamics : bool
+        Whether the model's joint friction and armature are in ``tau`` (``duty_cycle(joint_dynamics=)``).
+    f_ext, f_ext_axes :
+        The external wrenches on the bodies along the cycle, as given (None: none), and their axes.
     """
 
     robot: Robot
@@ -103,6 +108,9 @@ class DutyCycle:
     average_axial: NDArray[np.float64]
     average_radial: NDArray[np.float64]
     average_tilting: NDArray[np.float64]
+    joint_dynamics: bool = True
+    f_ext: NDArray[np.float64] | None = None
+    f_ext_axes: str = "world"
 
     @property
     def duration(self) -> float:
@@ -131,6 +139,14 @@ class DutyCycle:
         """Write :meth:`table` as CSV (whole or not at all; an existing file only with ``force``)."""
         write_table_csv(path, self.columns(), force)
 
+    def at_offsets(self, offset: ArrayLike) -> DutyCycle:
+        """The same motion and loads with the bearing centres at ``offset`` (m, one or one per joint), split anew."""
+        offsets = joint_offsets(offset, self.robot.n)
+        if np.array_equal(offsets, self.loads.offset):
+            return self
+        return reduced(self.robot, self.t, (self.q, self.qd, self.qdd), self.joint_loads, offsets,
+                       self.joint_dynamics, self.f_ext, self.f_ext_axes)
+
     def check(self, ratings: dict[str, Any] | str | os.PathLike[str]) -> RatingCheck:
         """Check gear, bearing and motor ratings (a dict or a TOML file): a :class:`RatingCheck`."""
         from nedyn.design.check import check_ratings
@@ -143,7 +159,8 @@ class DutyCycle:
         rows = [[f"{column[0]}: {column[3]}"] + [f"{number(float(getattr(self, column[0])[j]))} {column[u]}"
                                                   for j, u in enumerate(units)] for column in COLUMNS]
         head = f"# Duty cycle of {self.robot.name}\n\n{self.t.size} samples over {self.duration:.6g} s; bearing " \
-               f"centres {', '.join(f'{d:g}' for d in self.loads.offset)} m along the joint axes.\n\n"
+               f"centres {', '.join(f'{d:g}' for d in self.loads.offset)} m along the joint axes; joint friction " \
+               f"and armature {'as in the model' if self.joint_dynamics else 'left out (joint dynamics off)'}.\n\n"
         return head + markdown_table(["quantity"] + self.robot.joint_names, rows) + "\n"
 
 
@@ -184,9 +201,19 @@ def _peak(values: NDArray[np.float64], t: NDArray[np.float64]) -> tuple[NDArray[
     return np.abs(values).max(axis=0), t[index]
 
 
+def with_joint_dynamics(robot: Robot, joint_dynamics: bool | None) -> Robot:
+    """``robot`` as loaded (``None`` or True: its friction and armature) or without them (False)."""
+    if joint_dynamics is None or joint_dynamics is True:
+        return robot
+    if joint_dynamics is not False:
+        raise ValueError(f"joint_dynamics: expected None (the model's friction and armature) or False (none), "
+                         f"got {joint_dynamics!r}")
+    return robot.with_joint_params(viscous=0.0, coulomb=0.0, armature=0.0)
+
+
 def duty_cycle(robot: Robot, t: ArrayLike, q: ArrayLike, qd: ArrayLike | None = None, qdd: ArrayLike | None = None,
                f_ext: ArrayLike | None = None, offset: ArrayLike = 0.0, f_ext_axes: str = "world",
-               smoothing: float = 0.1) -> DutyCycle:
+               smoothing: float = 0.1, joint_dynamics: bool | None = None) -> DutyCycle:
     """The design numbers of every joint along a sampled motion.
 
     Parameters
@@ -206,6 +233,9 @@ def duty_cycle(robot: Robot, t: ArrayLike, q: ArrayLike, qd: ArrayLike | None = 
         External wrench on the bodies (see :func:`nedyn.inverse_dynamics`), axes ``f_ext_axes``.
     offset : float or (n,)
         Bearing centre along each joint axis from the joint origin (m).
+    joint_dynamics : None or False
+        None: the model's joint friction and armature, as loaded, are in ``tau`` (what the drive
+        supplies); False: none (the rigid-body torques alone).
 
     Returns
     -------
@@ -213,9 +243,20 @@ def duty_cycle(robot: Robot, t: ArrayLike, q: ArrayLike, qd: ArrayLike | None = 
     """
     from nedyn.dynamics.loads import joint_loads
 
-    times, positions, rates, accelerations = _motion(robot, t, q, qd, qdd, smoothing)
-    offsets = joint_offsets(offset, robot.n)
-    loads = joint_loads(robot, positions, rates, accelerations, f_ext=f_ext, axes="local", f_ext_axes=f_ext_axes)
+    model = with_joint_dynamics(robot, joint_dynamics)
+    times, positions, rates, accelerations = _motion(model, t, q, qd, qdd, smoothing)
+    if f_ext is not None:
+        f_ext = np.asarray(f_ext, dtype=float)
+    loads = joint_loads(model, positions, rates, accelerations, f_ext=f_ext, axes="local", f_ext_axes=f_ext_axes)
+    return reduced(model, times, (positions, rates, accelerations), loads, joint_offsets(offset, model.n),
+                   joint_dynamics is not False, f_ext, f_ext_axes)
+
+
+def reduced(robot: Robot, times: NDArray[np.float64], motion: tuple[NDArray[np.float64], ...], loads: JointLoads,
+            offsets: NDArray[np.float64], joint_dynamics: bool, f_ext: NDArray[np.float64] | None,
+            f_ext_axes: str) -> DutyCycle:
+    """The :class:`DutyCycle` of loads (local axes) along a motion, the bearing centres at ``offsets``."""
+    positions, rates, accelerations = motion
     axial, radial, tilting, torque = local_components(robot, loads.force, loads.moment, offsets)
     bearing = BearingLoads(axial=axial, radial=radial, tilting=tilting, torque=torque, offset=offsets)
     dt = catalogue.sample_durations(times)
@@ -229,4 +270,6 @@ def duty_cycle(robot: Robot, t: ArrayLike, q: ArrayLike, qd: ArrayLike | None = 
                      loads=bearing, rms_torque=catalogue.weighted_power_mean(torque, dt[:, None], 2.0),
                      average_torque=catalogue.average_torque(torque, rates, dt),
                      average_speed=catalogue.average_speed(rates, dt), peak_speed=np.abs(rates).max(axis=0),
-                     peak_power=np.abs(torque * rates).max(axis=0), **stats)
+                     peak_power=np.abs(torque * rates).max(axis=0), joint_dynamics=joint_dynamics, f_ext=f_ext,
+                     f_ext_axes=f_ext_axes, **stats)
+

@@ -1,10 +1,11 @@
 """The workspace envelope: the worst joint loads over every state in a box of positions, speeds and accelerations.
 
-``load_envelope`` samples the box quasi-randomly in chunks (:mod:`nedyn.design.chunks`),
-reduces each chunk as it finishes (memory does not grow with the number of samples), then
-refines each worst value by a bounded local search (:mod:`nedyn.design.refine`).  With
-``client=`` a ``distributed.Client`` runs the chunks as tasks (:mod:`nedyn.design.scaleout`);
-the answer is the same as the local run's.
+``load_envelope`` samples the box quasi-randomly in chunks, in two independent streams
+(:mod:`nedyn.design.chunks`), keeps the K best candidates of every quantity and joint, refines
+every one of them (:mod:`nedyn.design.refine`) and samples more until the two streams' worst
+values agree within ``rtol`` (:mod:`nedyn.design.search`).  With ``client=`` a
+``distributed.Client`` runs the chunks as tasks (:mod:`nedyn.design.scaleout`); the answer is
+the same as the local run's.
 """
 
 from __future__ import annotations
@@ -15,54 +16,75 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from nedyn.design.chunks import QUANTITIES, EnvelopeTask, Reduction, run_chunk
+from nedyn.design.box import sample_count, sampling_box, with_payloads
+from nedyn.design.chunks import QUANTITIES, STREAMS, EnvelopeTask
+from nedyn.design.duty import with_joint_dynamics
 from nedyn.design.tables import as_table, markdown_table, number, write_table_csv
 from nedyn.dynamics.components import joint_offsets
 from nedyn.io import dataframe
+from nedyn.renamed import refuses
 
 if TYPE_CHECKING:
     import os
-    from collections.abc import Callable, Mapping, Sequence
+    from collections.abc import Callable
 
     import distributed
     import pandas
     from numpy.typing import ArrayLike, NDArray
 
+    from nedyn.design.check import RatingCheck
     from nedyn.design.tables import Columns
     from nedyn.model.robot import Robot
 
-    #: a payload as ``load_envelope`` takes it: (mass, com[, inertia[, frame]]), with_payload's keywords, or a spec
-    PayloadSpec = Sequence[Any] | Mapping[str, Any] | str
-
-CHUNK_SIZE = 2 ** 16     # the largest chunk: 65,536 states of a 6-joint arm take about 60 MB on the way
-STARTS = 4               # local searches per worst value: from the best sample of each of the best chunks
+CHUNK_SIZE = 2 ** 16     # states per chunk, the same for every sample count (65,536 6-joint states: about 60 MB)
+KEEP = 4                 # candidates kept per quantity and joint, in each stream
+RTOL = 0.01              # the two streams' worst values agree within this, relatively
+BUDGET = 4               # samples at most, as a multiple of those asked for
+STILL_SAMPLES = 2 ** 17  # samples of the quasi-static envelope (positions only) behind a brake check
+UNITS = {"torque": ("N m", "N"), "axial": ("N", "N"), "radial": ("N", "N"), "tilting": ("N m", "N m"),
+         "drive_torque": ("N m", "N")}
 
 
 @dataclass(frozen=True, eq=False)
 class LoadEnvelope:
-    """Worst loads over the sampled box, per joint ``(n,)``: ``peak_torque``, ``_axial``, ``_radial``, ``_tilting``.
+    """Worst loads over the sampled box, per joint ``(n,)``: ``peak_torque``, ``_axial``, ``_radial``,
+    ``_tilting``, ``_drive_torque``.
 
     Attributes
     ----------
     robot : Robot
-        The robot sampled, payload included.
-    peak_torque, peak_axial, peak_radial, peak_tilting : ndarray (n,)
-        Worst magnitudes: joint torque (N m, or N for a prismatic joint), axial and radial force
-        (N), tilting moment about the bearing centre (N m).
+        The robot sampled, payload included (without joint friction and armature when
+        ``joint_dynamics`` is False).
+    peak_torque, peak_axial, peak_radial, peak_tilting, peak_drive_torque : ndarray (n,)
+        Worst magnitudes: joint torque along the axis (the gear's output torque; N m, or N for a
+        prismatic joint), axial and radial force (N), tilting moment about the bearing centre (N m),
+        and the drive torque tau (N m, N: the torque plus the model's joint friction and armature).
     sampled : dict
-        Quantity (``"torque"``, ``"axial"``, ``"radial"``, ``"tilting"``) -> ``(n,)`` the worst of
-        the samples alone, before refinement (units as above).
-    states : ndarray (4, n, 3n)
+        Quantity (``"torque"``, ``"axial"``, ``"radial"``, ``"tilting"``, ``"drive_torque"``) ->
+        ``(n,)`` the worst of the samples alone, before refinement (units as above).
+    gap : dict
+        Quantity -> ``(n,)`` the relative difference of the two streams' worst values,
+        ``|a - b| / max(a, b)`` (0 where both are negligible).
+    converged : bool
+        Every gap is at most ``rtol``.
+    states : ndarray (5, n, 3n)
         ``states[k, j]`` is the state ``[q, qd, qdd]`` (rad, rad/s, rad/s^2; m for prismatic
         joints) behind the worst value of quantity k (in the order above) at joint j.
-    samples, seed, chunk_size : int
-        How it was sampled.
+    samples, seed, chunk_size, keep, starts : int
+        The states evaluated (both streams), the seed, states per chunk, candidates kept per
+        quantity, joint and stream, and the local searches run.
+    rtol : float
+        The agreement asked for.
     q_range : ndarray (n, 2)
         The position box (rad, m).
     qd_max, qdd_max : ndarray (n,)
         The speed (rad/s, m/s) and acceleration (rad/s^2, m/s^2) bounds.
     offset : ndarray (n,)
         Bearing centres along the joint axes from the joint origins (m).
+    joint_dynamics : bool
+        Whether the model's joint friction and armature are in the drive torque.
+    f_ext, f_ext_axes :
+        The constant external wrench sampled with (None: none), and its axes.
     """
 
     robot: Robot
@@ -70,19 +92,31 @@ class LoadEnvelope:
     peak_axial: NDArray[np.float64]
     peak_radial: NDArray[np.float64]
     peak_tilting: NDArray[np.float64]
+    peak_drive_torque: NDArray[np.float64]
     sampled: dict[str, NDArray[np.float64]]
+    gap: dict[str, NDArray[np.float64]]
     states: NDArray[np.float64]
     samples: int
     seed: int
     chunk_size: int
+    keep: int
+    starts: int
+    rtol: float
     q_range: NDArray[np.float64]
     qd_max: NDArray[np.float64]
     qdd_max: NDArray[np.float64]
     offset: NDArray[np.float64]
+    joint_dynamics: bool = True
+    f_ext: NDArray[np.float64] | None = None
+    f_ext_axes: str = "world"
+
+    @property
+    def converged(self) -> bool:
+        return bool(all(np.all(g <= self.rtol) for g in self.gap.values()))
 
     def worst_state(self, quantity: str, joint: int | str
                     ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
-        """``(q, qd, qdd)`` behind the worst ``quantity`` ("torque", "axial", "radial", "tilting") of ``joint``.
+        """``(q, qd, qdd)`` behind the worst ``quantity`` (one of ``QUANTITIES``) of ``joint``.
 
         ``joint``: index, joint name or body name."""
         if quantity not in QUANTITIES:
@@ -96,10 +130,11 @@ class LoadEnvelope:
         """The table's columns (see :meth:`table`), the joints' names first."""
         out: dict[str, Any] = {"joint": self.robot.joint_names}
         out.update((f"peak_{name}", getattr(self, f"peak_{name}")) for name in QUANTITIES)
+        out.update((f"gap_{name}", self.gap[name]) for name in QUANTITIES)
         return out
 
     def table(self) -> dict[str, NDArray[Any]]:
-        """One row per joint: a dict of (n,) numpy arrays, ``joint`` (the names) and ``peak_*``."""
+        """One row per joint: a dict of (n,) numpy arrays, ``joint`` (the names), ``peak_*`` and ``gap_*``."""
         return as_table(self.columns())
 
     def to_dataframe(self) -> pandas.DataFrame:
@@ -115,135 +150,112 @@ class LoadEnvelope:
         n = self.robot.n
         rows = [(name, joint) for name in QUANTITIES for joint in self.robot.joint_names]
         out: dict[str, Any] = {"quantity": [r[0] for r in rows], "joint": [r[1] for r in rows],
-               "value": [float(getattr(self, f"peak_{r[0]}")[j % n]) for j, r in enumerate(rows)]}
-        flat = self.states.reshape(4 * n, 3 * n)
+                               "value": [float(getattr(self, f"peak_{r[0]}")[j % n]) for j, r in enumerate(rows)]}
+        flat = self.states.reshape(len(QUANTITIES) * n, 3 * n)
         for k, prefix in enumerate(("q", "qd", "qdd")):
             for i in range(n):
                 out[f"{prefix}{i + 1}"] = flat[:, k * n + i]
         return out
 
+    def check(self, ratings: dict[str, Any] | str | os.PathLike[str]) -> RatingCheck:
+        """The worst values against the ratings a worst case can be checked against (a :class:`RatingCheck`):
+        the gear's momentary peak, the bearing's static safety and allowable tilting moment, the brake
+        (against the quasi-static worst torque over the same positions, sampled and refined here), and
+        the model's effort and velocity limits."""
+        from nedyn.design.envelope_check import check_envelope, estop_covered
+        from nedyn.design.ratings import parse_ratings
+
+        parsed = parse_ratings(self.robot, ratings)
+        estop_covered(self, parsed)
+        holding = None
+        if any("brake.holding_torque" in r for r in parsed.values()):
+            still = load_envelope(self.robot, samples=STILL_SAMPLES, qd_max=0.0, qdd_max=0.0, q_range=self.q_range,
+                                  offset=self.offset, seed=self.seed, f_ext=self.f_ext, f_ext_axes=self.f_ext_axes,
+                                  chunk_size=min(self.chunk_size, STILL_SAMPLES // 2), progress=False)
+            holding = still.peak_torque
+        return check_envelope(self, parsed, holding)
+
     def report(self) -> str:
-        """Markdown: the sampling, and per joint the box, the worst loads and the gain of the refinement."""
-        rows = []
-        for j, body in enumerate(self.robot.bodies):
-            rot = body.joint_type == "revolute"
-            unit, speed = ("N m", "rad") if rot else ("N", "m")
-            cells = [body.joint, f"[{self.q_range[j, 0]:.4g}, {self.q_range[j, 1]:.4g}] {speed}",
-                     f"{self.qd_max[j]:.4g} {speed}/s", f"{self.qdd_max[j]:.4g} {speed}/s²"]
-            cells += [f"{number(float(getattr(self, f'peak_{name}')[j]))} {u}"
-                      for name, u in zip(QUANTITIES, (unit, "N", "N", "N m"), strict=True)]
-            rows.append(cells)
+        """Markdown: the sampling and its convergence, and per joint the box, the worst loads with units, the gaps."""
         with np.errstate(divide="ignore", invalid="ignore"):
             gains = [getattr(self, f"peak_{name}") / self.sampled[name] - 1 for name in QUANTITIES]
         gain = max((float(np.max(g[np.isfinite(g)])) for g in gains if np.isfinite(g).any()), default=0.0)
-        return (f"# Load envelope of {self.robot.name}\n\n{self.samples} quasi-random states (scrambled Sobol, seed "
-                f"{self.seed}, chunks of {self.chunk_size}) in the box below; each worst value then refined by a "
-                f"bounded local search from the best samples (it raised a worst value by up to {100 * gain:.3g} %). "
-                f"Bearing centres {', '.join(f'{d:g}' for d in self.offset)} m along the joint axes.\n\n"
-                + markdown_table(["joint", "q range", "max abs qd", "max abs qdd"] + [f"peak {q}" for q in QUANTITIES],
-                                 rows) + "\n")
-
-
-def _bound(value, name, n):
-    arr = np.asarray(value, dtype=float)
-    if arr.ndim > 1 or (arr.ndim == 1 and arr.shape[0] != n):
-        raise ValueError(f"{name}: expected one value or {n} values (one per joint), got shape {arr.shape}")
-    arr = np.broadcast_to(arr, (n,)).astype(float)
-    if not np.all(np.isfinite(arr)) or np.any(arr < 0):
-        raise ValueError(f"{name}: must be finite and non-negative, got {np.array2string(arr, precision=4)}")
-    return arr
-
-
-def _positions(robot, q_range):
-    if q_range is not None:
-        box = np.asarray(q_range, dtype=float)
-        if box.shape != (robot.n, 2):
-            raise ValueError(f"q_range: expected shape ({robot.n}, 2) (lower, upper per joint), got {box.shape}")
-        if not np.all(np.isfinite(box)):
-            raise ValueError("q_range: must be finite")
-        lower, upper = box[:, 0].copy(), box[:, 1].copy()
-    else:
-        lower, upper = robot.lower.copy(), robot.upper.copy()
-    for j, body in enumerate(robot.bodies):
-        if not (np.isfinite(lower[j]) and np.isfinite(upper[j])):
-            if body.joint_type == "prismatic":
-                raise ValueError(f"q_range: joint '{body.joint}' is prismatic without position limits; give q_range")
-            lower[j], upper[j] = (-np.pi, np.pi) if not np.isfinite(lower[j]) else (lower[j], lower[j] + 2 * np.pi)
-        if lower[j] >= upper[j]:
-            raise ValueError(f"q_range: joint '{body.joint}': lower {lower[j]:g} >= upper {upper[j]:g} leaves no "
-                             "position to sample")
-        if body.joint_type == "revolute" and upper[j] - lower[j] > 2 * np.pi:
-            middle = (lower[j] + upper[j]) / 2      # the loads repeat every turn: one turn covers them
-            lower[j], upper[j] = middle - np.pi, middle + np.pi
-    return np.stack([lower, upper], axis=1)
-
-
-def sampling_box(robot: Robot, qd_max: ArrayLike | None, qdd_max: ArrayLike | None, q_range: ArrayLike | None
-                 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
-    """(q_range (n, 2), qd_max (n,), qdd_max (n,)) checked; ValueError naming the argument and joint."""
-    if qdd_max is None:
-        raise ValueError("qdd_max: required, the bound on |qdd| (rad/s^2 or m/s^2; one value or one per joint): "
-                         "the worst loads grow with it, and models carry no acceleration limits")
-    qdd = _bound(qdd_max, "qdd_max", robot.n)
-    if qd_max is None:
-        qd = robot.velocity_limit
-        unlimited = [b.joint for b, v in zip(robot.bodies, qd, strict=True) if not np.isfinite(v)]
-        if unlimited:
-            raise ValueError(f"qd_max: joint '{unlimited[0]}' has no velocity limit in the model; give qd_max")
-    else:
-        qd = _bound(qd_max, "qd_max", robot.n)
-    return _positions(robot, q_range), qd, qdd
-
-
-def _with_payload(robot, payload):
-    if payload is None:
-        return robot
-    if isinstance(payload, str):
-        from nedyn.model.specs import parse_payload
-
-        return robot.with_payload(**parse_payload(payload, "payload"))
-    if isinstance(payload, dict):
-        return robot.with_payload(**payload)
-    return robot.with_payload(*payload)
-
-
-def _sample_count(samples: float) -> int:
-    value = float(samples) if not isinstance(samples, (int, np.integer)) else samples
-    if isinstance(value, float) and not (np.isfinite(value) and value == int(value)):
-        raise ValueError(f"samples: expected a whole number, got {samples!r}")
-    if int(value) < 1:
-        raise ValueError(f"samples: expected at least 1, got {samples!r}")
-    return int(value)
+        largest = max(float(np.max(g)) for g in self.gap.values())
+        verdict = (f"converged: the two streams agree within {100 * largest:.3g} % (asked: {100 * self.rtol:g} %)"
+                   if self.converged else f"**not converged**: the streams differ by up to {100 * largest:.3g} % "
+                   f"(asked: {100 * self.rtol:g} %) when the budget was spent")
+        dynamics = ("with the model's joint friction and armature" if self.joint_dynamics
+                    else "without joint friction and armature (joint dynamics off)")
+        gaps = [[body.joint] + [f"{100 * self.gap[name][j]:.3g} %" for name in QUANTITIES]
+                for j, body in enumerate(self.robot.bodies)]
+        return (f"# Load envelope of {self.robot.name}\n\n{self.samples} quasi-random states (scrambled Sobol, "
+                f"seed {self.seed}, two independent streams, chunks of {self.chunk_size}) in the box below; the "
+                f"{self.keep} best candidates of every quantity and joint kept per stream and {self.starts} of them "
+                f"refined by a bounded local search (it raised a worst value by up to {100 * gain:.3g} %); "
+                f"{verdict}. Bearing centres {', '.join(f'{d:g}' for d in self.offset)} m along the joint axes; "
+                f"drive torque {dynamics}.\n\n"
+                + envelope_table(self) + "\n\n## Gap between the two streams\n\n"
+                + markdown_table(["joint"] + list(QUANTITIES), gaps) + "\n")
 
 
 def _progress(progress, total):
-    """(step(done), close()): tqdm at a terminal (or progress=True), a user's callable, or nothing."""
+    """(step(done, total), close()): tqdm at a terminal (or progress=True), a user's callable, or nothing."""
     if callable(progress):
-        return (lambda done: progress(done, total)), (lambda: None)
+        return progress, (lambda: None)
     if progress is None:
         progress = sys.stderr.isatty()
     if not progress:
-        return (lambda done: None), (lambda: None)
+        return (lambda done, total: None), (lambda: None)
     from tqdm import tqdm
 
     bar = tqdm(total=total, unit="chunk", desc="envelope", file=sys.stderr)
-    return (lambda done: bar.update(1)), bar.close
+
+    def step(done, total):
+        bar.total = total
+        bar.update(1)
+
+    return step, bar.close
 
 
+def _whole(value, name, minimum=1):
+    if not (isinstance(value, (int, np.integer)) and not isinstance(value, bool) and value >= minimum):
+        raise ValueError(f"{name}: expected an integer of at least {minimum}, got {value!r}")
+    return int(value)
+
+
+def _options(samples, max_samples, chunk_size, keep, seed, rtol):
+    """(chunks per stream, budget in chunks per stream, chunk size, keep, seed, rtol), each checked."""
+    chunk_size = CHUNK_SIZE if chunk_size is None else _whole(chunk_size, "chunk_size")
+    if chunk_size & (chunk_size - 1):
+        raise ValueError(f"chunk_size: expected a power of two, got {chunk_size!r}")
+    count = sample_count(samples)
+    budget = BUDGET * count if max_samples is None else sample_count(max_samples)
+    if budget < count:
+        raise ValueError(f"max_samples: {budget} is below samples {count}")
+    per_chunk = STREAMS * chunk_size
+    if not (isinstance(rtol, (int, float)) and not isinstance(rtol, bool) and np.isfinite(rtol) and rtol > 0):
+        raise ValueError(f"rtol: expected a positive number, got {rtol!r}")
+    return (-(-count // per_chunk), -(-budget // per_chunk), chunk_size, _whole(keep, "keep"), _whole(seed, "seed", 0),
+            float(rtol))
+
+
+@refuses(starts="keep")
 def load_envelope(robot: Robot, samples: float = 10 ** 6, qd_max: ArrayLike | None = None,
                   qdd_max: ArrayLike | None = None, q_range: ArrayLike | None = None,
-                  payload: PayloadSpec | None = None, f_ext: ArrayLike | None = None, offset: ArrayLike = 0.0,
+                  payload: Any = None, f_ext: ArrayLike | None = None, offset: ArrayLike = 0.0,
                   seed: int = 0, client: distributed.Client | None = None, chunk_size: int | None = None,
                   f_ext_axes: str = "world", progress: bool | Callable[[int, int], object] | None = None,
-                  refine: bool = True, starts: int = STARTS) -> LoadEnvelope:
+                  refine: bool = True, keep: int = KEEP, rtol: float = RTOL, max_samples: float | None = None,
+                  joint_dynamics: bool | None = None) -> LoadEnvelope:
     """The worst joint loads over every state with q in range, ``|qd| <= qd_max`` and ``|qdd| <= qdd_max``.
 
     Parameters
     ----------
     robot : Robot
     samples : int
-        Quasi-random states (scrambled Sobol, in chunks of ``chunk_size``, a power of two; by
-        default samples / 16 rounded down to a power of two, within 256 and 65,536).
+        Quasi-random states, split between two independent streams of ``seed`` and rounded up to
+        whole chunks of ``chunk_size`` (a power of two, default 65,536 for every sample count, so that
+        a run with more samples contains the samples and refinement starts of one with fewer).
     qd_max : float or (n,), optional
         Speed bound (rad/s, m/s); default the model's velocity limits; 0 allowed (quasi-static).
     qdd_max : float or (n,)
@@ -251,37 +263,38 @@ def load_envelope(robot: Robot, samples: float = 10 ** 6, qd_max: ArrayLike | No
     q_range : (n, 2), optional
         Position range; default the model's limits, one turn for an unlimited revolute joint
         (and at most one turn: the loads repeat every turn); an unlimited prismatic joint needs it.
-    payload : (mass, com[, inertia[, frame]]) tuple, dict of ``Robot.with_payload``'s arguments, or
-        a spec string as on the command line ("m=5,com=0,0,0.1,frame=tool0").
+    payload : one payload or a list of them
+        Each a (mass, com[, inertia[, frame]]) tuple, a dict of ``Robot.with_payload``'s arguments,
+        or a spec string as on the command line ("m=5,com=0,0,0.1,frame=tool0").
     f_ext : (n, 6), optional
         A constant external wrench on the bodies (axes ``f_ext_axes``), as for inverse dynamics.
     offset : float or (n,)
         Bearing centres along the joint axes from the joint origins (m).
     seed : int
-        Same seed, same answer (chunk k draws from ``SeedSequence(seed, spawn_key=(k,))``).
+        Same seed, same answer (stream s, chunk k draw from ``SeedSequence(seed, spawn_key=(s, k))``).
     client : distributed.Client, optional
         Run the chunks as tasks on a Dask cluster; the answer is the local run's.
     progress : None, bool or callable(done, total)
         A progress bar (default: only when standard error is a terminal), or a callback per chunk.
     refine : bool
-        Refine each worst value by bounded local searches (default).
-    starts : int
-        Local searches per worst value, from the best sample of each of the best ``starts`` chunks.
+        Refine every kept candidate by a bounded local search, and sample more until the two
+        streams agree (default); False: the samples alone, once.
+    keep : int
+        Candidates kept per quantity, joint and stream (K); every one that is among the K best after
+        some chunk is refined.
+    rtol : float
+        The two streams' worst values must agree within this (relative, default 1 %).
+    max_samples : int, optional
+        The budget: states at most (default 4 x ``samples``).
+    joint_dynamics : None or False
+        The drive torque with the model's joint friction and armature (None) or without (False).
 
     Returns
     -------
     LoadEnvelope
     """
-    samples = _sample_count(samples)
-    if chunk_size is None:
-        chunk_size = int(min(CHUNK_SIZE, max(2 ** 8, 2 ** int(np.floor(np.log2(max(samples / 16, 1)))))))
-    if not (isinstance(starts, (int, np.integer)) and starts >= 1):
-        raise ValueError(f"starts: expected a positive integer, got {starts!r}")
-    if not (isinstance(chunk_size, (int, np.integer)) and chunk_size >= 1 and chunk_size & (chunk_size - 1) == 0):
-        raise ValueError(f"chunk_size: expected a power of two, got {chunk_size!r}")
-    if not (isinstance(seed, (int, np.integer)) and seed >= 0):
-        raise ValueError(f"seed: expected a non-negative integer, got {seed!r}")
-    robot = _with_payload(robot, payload)
+    chunks, budget, chunk_size, keep, seed, rtol = _options(samples, max_samples, chunk_size, keep, seed, rtol)
+    robot = with_joint_dynamics(with_payloads(robot, payload), joint_dynamics)
     q_box, qd, qdd = sampling_box(robot, qd_max, qdd_max, q_range)
     offsets = joint_offsets(offset, robot.n)
     if f_ext is not None:
@@ -291,37 +304,51 @@ def load_envelope(robot: Robot, samples: float = 10 ** 6, qd_max: ArrayLike | No
     lower = np.concatenate([q_box[:, 0], -qd, -qdd])
     width = np.concatenate([q_box[:, 1] - q_box[:, 0], 2 * qd, 2 * qdd])
     task = EnvelopeTask(robot=robot, lower=lower, width=width, offset=offsets, f_ext=f_ext, f_ext_axes=f_ext_axes,
-                        seed=int(seed), chunk_size=int(chunk_size))
-    chunks = [(k, min(chunk_size, samples - k * chunk_size)) for k in range(-(-samples // chunk_size))]
-    reduction = Reduction(robot.n, lower.size, int(starts))
-    step, close = _progress(progress, len(chunks))
-    try:
-        if client is None:
-            for done, (k, count) in enumerate(chunks, start=1):
-                reduction.add(run_chunk(task, k, count))
-                step(done)
-        else:
-            from nedyn.design.scaleout import run_on_cluster
+                        seed=seed, chunk_size=chunk_size, keep=keep)
+    from nedyn.design.search import search
 
-            run_on_cluster(client, task, chunks, reduction, step)
+    step, close = _progress(progress, STREAMS * chunks)
+    try:
+        outcome = search(task, chunks, budget, rtol, bool(refine), client, step, not _has_joint_dynamics(robot))
     finally:
         close()
-    return _finish(task, reduction, samples, q_box, qd, qdd, refine)
+    return _result(task, outcome, q_box, qd, qdd, rtol, joint_dynamics is not False)
 
 
-def _finish(task, reduction, samples, q_box, qd, qdd, refine):
-    from nedyn.design.refine import refine as local_search
+def _has_joint_dynamics(robot):
+    compiled = robot.compiled
+    return bool(np.any(compiled.viscous) or np.any(compiled.coulomb) or np.any(compiled.armature))
 
-    n = task.robot.n
-    peaks = reduction.values[..., 0].copy()
-    states = reduction.states[:, :, 0].copy()
-    if refine:
-        for k in range(len(QUANTITIES)):
-            for j in range(n):
-                value, state = local_search(task, k, j, reduction.states[k, j])
-                if value > peaks[k, j]:
-                    peaks[k, j], states[k, j] = value, state
+
+def _result(task, outcome, q_box, qd, qdd, rtol, joint_dynamics):
+    best = np.argmax(np.stack(outcome.values), axis=0)          # the stream with the larger value (ties: stream 0)
+    peaks = np.take_along_axis(np.stack(outcome.values), best[None], axis=0)[0]
+    states = np.take_along_axis(np.stack(outcome.states), best[None, ..., None], axis=0)[0]
+    raw = np.max(np.stack(outcome.raw), axis=0)
     return LoadEnvelope(robot=task.robot, **{f"peak_{name}": peaks[k] for k, name in enumerate(QUANTITIES)},
-                        sampled={name: reduction.values[k, :, 0].copy() for k, name in enumerate(QUANTITIES)},
-                        states=states, samples=samples, seed=task.seed, chunk_size=task.chunk_size, q_range=q_box,
-                        qd_max=qd, qdd_max=qdd, offset=task.offset)
+                        sampled={name: raw[k] for k, name in enumerate(QUANTITIES)},
+                        gap={name: outcome.gap[k] for k, name in enumerate(QUANTITIES)}, states=states,
+                        samples=STREAMS * outcome.chunks * task.chunk_size, seed=task.seed,
+                        chunk_size=task.chunk_size, keep=task.keep, starts=outcome.starts, rtol=rtol, q_range=q_box,
+                        qd_max=qd, qdd_max=qdd, offset=task.offset, joint_dynamics=joint_dynamics, f_ext=task.f_ext,
+                        f_ext_axes=task.f_ext_axes)
+
+
+def report_rows(env: LoadEnvelope) -> list[list[str]]:
+    """Per joint: name, box, and each worst value with its unit."""
+    rows = []
+    for j, body in enumerate(env.robot.bodies):
+        rot = body.joint_type == "revolute"
+        speed = "rad" if rot else "m"
+        cells = [body.joint, f"[{env.q_range[j, 0]:.4g}, {env.q_range[j, 1]:.4g}] {speed}",
+                 f"{env.qd_max[j]:.4g} {speed}/s", f"{env.qdd_max[j]:.4g} {speed}/s²"]
+        cells += [f"{number(float(getattr(env, f'peak_{name}')[j]))} {UNITS[name][0 if rot else 1]}"
+                  for name in QUANTITIES]
+        rows.append(cells)
+    return rows
+
+
+def envelope_table(env: LoadEnvelope) -> str:
+    """The Markdown table of :func:`report_rows`."""
+    return markdown_table(["joint", "q range", "max abs qd", "max abs qdd"] + [f"peak {q}" for q in QUANTITIES],
+                          report_rows(env))

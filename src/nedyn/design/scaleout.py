@@ -19,7 +19,7 @@ TASKS_PER_THREAD = 2       # chunks in flight per worker thread: enough to hide 
 
 
 def run_on_cluster(client, task, chunks, reduction, step):
-    """Run ``chunks`` [(index, count)] of ``task`` on ``client``, adding each result to ``reduction``."""
+    """Run ``chunks`` [(stream, index)] of ``task`` on ``client``, adding each result to ``reduction``."""
     from distributed import as_completed
 
     threads = sum(client.nthreads().values()) or 1
@@ -27,20 +27,23 @@ def run_on_cluster(client, task, chunks, reduction, step):
     run = uuid.uuid4().hex
     pending = iter(chunks)
 
+    where = {}
+
     def submit(chunk):
-        index, count = chunk
-        return client.submit(run_chunk, task, index, count, key=f"nedyn-envelope-{run}-{index}")
+        stream, index = chunk
+        future = client.submit(run_chunk, task, stream, index, task.chunk_size,
+                               key=f"nedyn-envelope-{run}-{stream}-{index}")
+        where[future.key] = chunk
+        return future
 
     in_flight = {submit(c) for c in itertools.islice(pending, window)}
     arrivals = as_completed(list(in_flight))
-    done = 0
     try:
         for future in arrivals:
-            reduction.add(future.result())
+            reduction.add(*where.pop(future.key), future.result())
             in_flight.discard(future)
             future.release()
-            done += 1
-            step(done)
+            step()
             following = next(pending, None)
             if following is not None:
                 future = submit(following)

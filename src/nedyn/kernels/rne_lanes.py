@@ -9,9 +9,9 @@ a constant at those call sites, so their loop has no branch; measured 27 % faste
 for every kind) and once more for the rest.  The sines and cosines are taken first, in their own loop.
 
 Three blocks share the pass (``lanes_pass``): torques (the common batch), torques and joint
-wrenches (``joint_loads`` without external wrenches), and the per-joint worst bearing loads of
-a batch -- the workspace envelope's reduction, done where the wrenches are computed so that
-nothing per sample leaves the kernel.
+wrenches (``joint_loads`` without external wrenches), and the per-joint K worst bearing loads and
+torques of a batch -- the workspace envelope's reduction, done where the wrenches are computed so
+that nothing per sample leaves the kernel.
 """
 
 import math
@@ -226,14 +226,31 @@ def bearing_split(basis, prismatic, d, fk, nk):
     return abs(fa if prismatic else ma), abs(fa), math.sqrt(fu * fu + fv * fv), math.sqrt(mu * mu + mv_ * mv_)
 
 
+@njit(**HELPER)
+def _insert(best, where, quantity, i, value, sample):
+    """Insert ``value`` of ``sample``, larger than the last kept, into the descending list best[quantity, i, :]
+    (and where[...]); an equal value goes after the ones already kept (the earlier sample first)."""
+    p = best.shape[2] - 1
+    while p > 0 and value > best[quantity, i, p - 1]:
+        best[quantity, i, p] = best[quantity, i, p - 1]
+        where[quantity, i, p] = where[quantity, i, p - 1]
+        p -= 1
+    best[quantity, i, p] = value
+    where[quantity, i, p] = sample
+
+
 @njit(**JIT)
 def worst_lanes_block(model, q, qd, qdd, bases, offset, best, where, start, stop):
-    """The largest |torque|, |axial|, radial and tilting of every joint over samples start..stop-1 into
-    best (4, n), and the (first) sample of each into where (4, n); ``bases`` (n, 3, 3) holds each joint's
-    rows (u, v, a), ``offset`` (n,) its bearing centre along a (m).  Returns (status, first bad sample)."""
+    """The K largest |torque|, |axial|, radial, tilting and |drive torque| of every joint over samples
+    start..stop-1 into best (5, n, K), descending, and their samples into where (5, n, K); ``bases``
+    (n, 3, 3) holds each joint's rows (u, v, a), ``offset`` (n,) its bearing centre along a (m).  The
+    drive torque is tau, the torque is the wrench's component along the axis (tau without the joint's
+    friction and armature).  Returns (status, first bad sample)."""
     n = n_bodies(model)
     ws = lanes_workspace(model)
     f, nm, state = ws[5], ws[6], ws[7]
+    last = best.shape[2] - 1
+    floor = best[:, :, last].copy()      # the smallest value kept: the one comparison most samples need
     for first in range(start, stop, LANES):
         lanes_pass(model, q, qd, qdd, first, stop, ws)
         bad = _bad_lane(state, n, first, stop)
@@ -244,11 +261,13 @@ def worst_lanes_block(model, q, qd, qdd, bases, offset, best, where, start, stop
                      (bases[i, 2, 0], bases[i, 2, 1], bases[i, 2, 2]))
             prismatic = joint_kind(model, i) == PRISMATIC
             for lane in range(min(LANES, stop - first)):
-                values = bearing_split(basis, prismatic, offset[i], _get(f, i + 1, lane), _get(nm, i + 1, lane))
-                for quantity in range(4):
-                    if values[quantity] > best[quantity, i]:      # strictly: ties keep the earlier sample
-                        best[quantity, i] = values[quantity]
-                        where[quantity, i] = first + lane
+                t, a, r, m = bearing_split(basis, prismatic, offset[i], _get(f, i + 1, lane), _get(nm, i + 1, lane))
+                d = abs(state[i, 0, lane])
+                if t > floor[0, i] or a > floor[1, i] or r > floor[2, i] or m > floor[3, i] or d > floor[4, i]:
+                    for quantity, value in enumerate((t, a, r, m, d)):
+                        if value > floor[quantity, i]:
+                            _insert(best, where, quantity, i, value, first + lane)
+                            floor[quantity, i] = best[quantity, i, last]
     return OK, 0
 
 

@@ -104,7 +104,7 @@ def _spec_file(text, what):
     return spec
 
 
-PAYLOAD_KEYS = ("m", "com", "inertia", "frame")
+PAYLOAD_KEYS = ("m", "com", "inertia", "rpy", "frame")
 _RENAMED_KEYS = {"link": "frame"}           # old key -> new key (nedyn.renamed)
 
 
@@ -140,11 +140,26 @@ def _inertia(values, what):
     raise ModelError(f"{what}: inertia needs 3 (principal) or 6 numbers (Ixx,Iyy,Izz,Ixy,Ixz,Iyz) in kg m^2")
 
 
-def parse_payload(text: str, what: str = "--payload") -> dict[str, Any]:
-    """``m=5,com=0,0,0.1[,inertia=Ixx,Iyy,Izz[,Ixy,Ixz,Iyz]][,frame=NAME]`` -> Robot.with_payload's arguments.
+def _turned(inertia: np.ndarray, values: list[float], what: str) -> np.ndarray:
+    """``inertia`` given in axes turned by roll, pitch, yaw (rad, fixed axes x, y, z as in URDF) from the
+    frame's, expressed in the frame's axes: R I R^T."""
+    if len(values) != 3 or not all(np.isfinite(values)):
+        raise ModelError(f"{what}: rpy needs three finite numbers (roll, pitch, yaw in rad, fixed axes as in URDF), "
+                         f"got {','.join(f'{v:g}' for v in values)}")
+    from nedyn.model.spatial import rpy_matrix
 
-    ``com`` (m) and ``inertia`` (kg m^2, about the centre of mass) are in ``frame``: a body or any
-    frame the model keeps (``tool0``), by name or 0-based body index; default the last body.
+    rotation = np.asarray(rpy_matrix(values), dtype=float)
+    return rotation @ inertia @ rotation.T
+
+
+def parse_payload(text: str, what: str = "--payload") -> dict[str, Any]:
+    """``m=5,com=0,0,0.1[,inertia=Ixx,Iyy,Izz[,Ixy,Ixz,Iyz]][,rpy=R,P,Y][,frame=NAME]`` -> Robot.with_payload's
+    arguments.
+
+    ``com`` (m) is in ``frame``: a body or any frame the model keeps (``tool0``), by name or 0-based
+    body index; default the last body.  ``inertia`` (kg m^2, about the centre of mass) is in the
+    frame's axes, or in axes turned from them by ``rpy`` (roll, pitch, yaw in rad about the fixed
+    x, y, z axes, as a URDF origin: a tool whose axis is not the flange's).
     ``@FILE`` reads the spec from a file (such as ``load_data_nedyn.txt`` from ``nedyn calibrate
     --vendor nedyn``).  The old key ``link=`` is refused, naming ``frame=``."""
     if text.startswith("@"):
@@ -163,6 +178,8 @@ def parse_payload(text: str, what: str = "--payload") -> dict[str, Any]:
         out["com"] = np.array(numbers["com"])
     if "inertia" in numbers:
         out["inertia"] = _inertia(numbers["inertia"], what)
+    if "rpy" in numbers:
+        out["inertia"] = _turned(out.get("inertia", np.zeros((3, 3))), numbers["rpy"], what)
     if "frame" in fields:
         if len(fields["frame"]) != 1:
             raise ModelError(f"{what}: frame takes one name or body index")
