@@ -24,7 +24,7 @@ ENVELOPE_CHECKS = ("gear.momentary_peak_torque", "bearing.static_rating", "beari
 
 
 def estop_covered(env: Any, ratings: dict[int, dict[str, Any]]) -> None:
-    """ModelError for an ``estop_deceleration`` beyond the acceleration bound sampled: the envelope lacks those states."""
+    """ModelError for an ``estop_deceleration`` beyond the acceleration bound sampled (the envelope lacks it)."""
     for j, r in ratings.items():
         a = r.get("gear.estop_deceleration")
         if a is not None and a > env.qdd_max[j]:
