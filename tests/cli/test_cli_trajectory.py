@@ -54,7 +54,9 @@ def test_spline_through_via_points_with_a_payload(tmp_path):
 
 @pytest.mark.parametrize("extra, message", [
     (["--to", "1"], "--to: expected 2"),
-    (["--to", "1,0", "--via", "0,0"], "--via: way points belong to --kind spline"),
+    (["--to", "1,0", "--via", "0,0", "--kind", "spline", "--dwell", "0.5"], "--dwell: a spline does not stop"),
+    (["--to", "1,0@0.5", "--via", "0,1@1.0"], "way point 2: arrival at 0.5 s is not after the move starts (1 s"),
+    (["--to", "1,0@x"], "--to 1,0@x: after @ a time in s"),
     (["--to", "1,0", "--duration", "0"], "--duration"),
     (["--to", "1,0", "--rate", "-5"], "--rate"),
 ])

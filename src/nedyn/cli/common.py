@@ -19,8 +19,9 @@ class CLIError(Exception):
 ROBOT_HELP = ("'2r' (the lecture's arm: m1=2, m2=1 kg, l1=1, l2=0.8 m), '2r:m2=1.5,l2=0.9' (any of m1 m2 l1 l2 "
               "lc1 lc2 I1 I2 g changed), a URDF file, or a DH table (.toml/.yaml)")
 PAYLOAD_HELP = ("a load fixed to a body or frame: m=KG[,com=X,Y,Z (m, in that frame)][,inertia=Ixx,Iyy,Izz"
-                "[,Ixy,Ixz,Iyz] (kg m^2, about its centre of mass)][,frame=NAME (a body, a frame such as tool0, "
-                "or a body index; default: the last body)]")
+                "[,Ixy,Ixz,Iyz] (kg m^2, about its centre of mass)][,rpy=R,P,Y (rad: the axes of inertia turned "
+                "from the frame's, fixed-axis roll-pitch-yaw as in URDF)][,frame=NAME (a body, a frame such as "
+                "tool0, or a body index; default: the last body)]")
 
 DEGREES_HELP = ("revolute joint angles in degrees (deg, deg/s, deg/s^2): the values given on the command line, "
                 "the joint columns of the CSV files read, and what is printed; files written stay in rad")
@@ -57,12 +58,15 @@ def angle_scale(robot, degrees):
 
 
 def robot_from_args(args, spec=None):
-    """The robot named by ``args.robot`` (or ``spec``), carrying ``args.payload`` when given."""
+    """The robot named by ``args.robot`` (or ``spec``), carrying ``args.payload`` when given (one spec, or a list
+    of them from a repeatable option)."""
     from nedyn.model.specs import load_robot
 
     robot = load_robot(args.robot if spec is None else spec)
     payload = getattr(args, "payload", None)
-    return robot.with_payload(**parse_payload(payload)) if payload else robot
+    for one in [payload] if isinstance(payload, str) else payload or []:
+        robot = robot.with_payload(**parse_payload(one))
+    return robot
 
 
 def check_file_target(path, what="--out"):

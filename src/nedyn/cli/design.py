@@ -12,19 +12,17 @@ import os
 
 import numpy as np
 
-from nedyn.cli.common import CLIError, parse_vector, read_motion
+from nedyn.cli.common import CLIError, parse_vector, read_motion, robot_from_args
 from nedyn.cli.design_inputs import (
     WRENCH_HELP,
     add_common,
     common_inputs,
     file_entry,
     per_joint,
-    with_payloads,
     wrench_array,
 )
 from nedyn.errors import DataFileError
 from nedyn.io import atomic_write, check_writable, save_figure
-from nedyn.model.specs import load_robot
 
 SIZE_OUTPUTS = ("report.md", "duty.csv", "torque_speed.png", "bearing_loads.png")
 ENVELOPE_OUTPUTS = ("envelope.csv", "envelope.md", "worst_states.csv")
@@ -78,7 +76,7 @@ def _prepare(args, names):
     """(robot as loaded with its payloads, ratings, offsets (n,), paths): everything checked before any work."""
     from nedyn.design.ratings import offsets, parse_ratings
 
-    robot = with_payloads(load_robot(args.robot), args.payload)
+    robot = robot_from_args(args)
     ratings = parse_ratings(robot, args.ratings) if args.ratings else {}
     given = None if args.offset is None else per_joint(args.offset, "--offset", robot.n)
     centres = offsets(robot, ratings, given)

@@ -9,7 +9,6 @@ import os
 import numpy as np
 
 from nedyn.cli.common import PAYLOAD_HELP, CLIError, parse_vector
-from nedyn.model.specs import parse_payload
 
 WRENCH_KEYS = ("force", "moment", "frame", "t")
 WRENCH_HELP = ("a process wrench on the arm: force=FX,FY,FZ (N),moment=MX,MY,MZ (N m, about the frame's origin), "
@@ -30,13 +29,6 @@ def add_common(p):
                    help="on: the model's joint friction and armature, as loaded (default); off: none")
     p.add_argument("--out", required=True, metavar="DIR", help="output folder")
     p.add_argument("--force", action="store_true", help="overwrite existing files in DIR")
-
-
-def with_payloads(robot, specs):
-    """``robot`` carrying every ``--payload`` spec, in order."""
-    for spec in specs or []:
-        robot = robot.with_payload(**parse_payload(spec))
-    return robot
 
 
 def per_joint(tokens, what, n):

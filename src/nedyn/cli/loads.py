@@ -30,7 +30,10 @@ def register(sub):
                     "filter when absent) and write q, qd, qdd, the joint torques and the reaction force and "
                     "moment at every joint, per sample.")
     p.add_argument("robot", metavar="ROBOT", help=ROBOT_HELP)
-    p.add_argument("--payload", default=None, metavar="SPEC", help=PAYLOAD_HELP)
+    p.add_argument("--payload", action="append", default=[], metavar="SPEC",
+                   help=PAYLOAD_HELP + "; repeat for several")
+    p.add_argument("--joint-dynamics", choices=("on", "off"), default="on",
+                   help="on: the model's joint friction and armature in tau, as loaded (default); off: none")
     p.add_argument("--trajectory", required=True, metavar="FILE.csv", help="input trajectory")
     p.add_argument("--out", required=True, metavar="FILE.csv", help="output CSV (use '-' for standard output)")
     p.add_argument("--axes", choices=("world", "local"), default="world",
@@ -46,6 +49,8 @@ def run(args):
     from nedyn.dynamics.loads import joint_loads
 
     robot = robot_from_args(args)
+    if args.joint_dynamics == "off":
+        robot = robot.with_joint_params(viscous=0.0, coulomb=0.0, armature=0.0)
     targets = [(path, what) for path, what in ((args.out, "--out"), (args.plot, "--plot")) if path and path != "-"]
     for path, what in targets:
         check_file_target(path, what)

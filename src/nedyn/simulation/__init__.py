@@ -1,14 +1,14 @@
 """Simulation, trajectories and model-based control.
 
-:func:`simulate` integrates the forward dynamics in time; :func:`quintic` and :func:`spline`
-give reference motions; :class:`ComputedTorque` and :class:`PDGravity` close the loop with
-a model of the arm that may differ from the simulated plant.
+:func:`simulate` integrates the forward dynamics in time; :func:`quintic`, :func:`spline`
+and :func:`cycle` (moves and dwells) give reference motions; :class:`ComputedTorque` and
+:class:`PDGravity` close the loop with a model of the arm that may differ from the simulated plant.
 """
 
 from nedyn.simulation.controllers import ComputedTorque, PDGravity
 from nedyn.simulation.result import LimitEvent, SimulationResult
 from nedyn.simulation.simulate import simulate, torque_profile
-from nedyn.simulation.trajectory import Quintic, Spline, Trajectory, constant, quintic, spline
+from nedyn.simulation.trajectory import Cycle, Quintic, Spline, Trajectory, constant, cycle, quintic, spline
 
-__all__ = ["ComputedTorque", "LimitEvent", "PDGravity", "Quintic", "SimulationResult", "Spline", "Trajectory",
-           "constant", "quintic", "simulate", "spline", "torque_profile"]
+__all__ = ["ComputedTorque", "Cycle", "LimitEvent", "PDGravity", "Quintic", "SimulationResult", "Spline", "Trajectory",
+           "constant", "cycle", "quintic", "simulate", "spline", "torque_profile"]

@@ -110,6 +110,53 @@ class Spline(Trajectory):
         return self._spline(t), self._spline(t, 1), self._spline(t, 2)
 
 
+class Cycle(Trajectory):
+    """Rest-to-rest quintic moves through way points, with a dwell (a stop) after each arrival.
+
+    Parameters
+    ----------
+    waypoints : (k + 1, n) array
+        The start, then each point a move goes to (rad, m).
+    moves : (k,) array
+        Each move's duration (s), positive.
+    dwells : float or (k,) array
+        The stop after each arrival (s), zero or more; ``first_dwell`` (s) is a stop at the start.
+    """
+
+    def __init__(self, waypoints: ArrayLike, moves: ArrayLike, dwells: ArrayLike = 0.0, first_dwell: float = 0.0
+                 ) -> None:
+        points = np.asarray(waypoints, dtype=float)
+        if points.ndim != 2 or points.shape[0] < 2 or not np.all(np.isfinite(points)):
+            raise ValueError(f"waypoints: expected finite (k + 1, n) positions, k >= 1, got shape {points.shape}")
+        moves = np.asarray(moves, dtype=float)
+        if moves.shape != (points.shape[0] - 1,) or not (np.all(np.isfinite(moves)) and np.all(moves > 0)):
+            raise ValueError(f"moves: expected {points.shape[0] - 1} positive durations (s), got {moves!r}")
+        stops = np.broadcast_to(np.asarray(dwells, dtype=float), moves.shape)
+        if not (np.all(np.isfinite(stops)) and np.all(stops >= 0) and np.isfinite(first_dwell) and first_dwell >= 0):
+            raise ValueError("dwells: expected durations of zero or more seconds")
+        starts = first_dwell + np.concatenate([[0.0], np.cumsum(moves + stops)[:-1]])
+        super().__init__(points.shape[1], float(first_dwell + np.sum(moves + stops)))
+        self.waypoints, self.moves, self.dwells, self.move_starts = points, moves, stops.copy(), starts
+
+    def _evaluate(self, t: NDArray[np.float64]) -> Motion:
+        k = np.clip(np.searchsorted(self.move_starts, t, side="right") - 1, 0, self.moves.size - 1)
+        x = np.clip((t - self.move_starts[k]) / self.moves[k], 0.0, 1.0)[..., None]   # 1 during the dwell
+        moving = ((t >= self.move_starts[k]) & (t <= self.move_starts[k] + self.moves[k]))[..., None]
+        delta = self.waypoints[k + 1] - self.waypoints[k]
+        duration = self.moves[k][..., None]
+        s = x ** 3 * (10.0 - 15.0 * x + 6.0 * x ** 2)
+        ds = np.where(moving, 30.0 * x ** 2 * (1.0 - x) ** 2 / duration, 0.0)
+        dds = np.where(moving, 60.0 * x * (1.0 - x) * (1.0 - 2.0 * x) / duration ** 2, 0.0)
+        return self.waypoints[k] + delta * s, delta * ds, delta * dds
+
+
+def cycle(waypoints: ArrayLike, moves: ArrayLike, dwells: ArrayLike = 0.0, first_dwell: float = 0.0) -> Cycle:
+    """A work cycle (a :class:`Cycle`): rest-to-rest quintic moves through ``waypoints`` ((k + 1, n); rad, m)
+    taking ``moves`` (k,; s), with ``dwells`` (s; one, or one per move) after each arrival and ``first_dwell``
+    (s) at the start."""
+    return Cycle(waypoints, moves, dwells, first_dwell)
+
+
 def quintic(q_start: ArrayLike, q_goal: ArrayLike, duration: float) -> Quintic:
     """A rest-to-rest quintic from ``q_start`` to ``q_goal`` (rad, m) in ``duration`` seconds (a :class:`Quintic`)."""
     return Quintic(q_start, q_goal, duration)
