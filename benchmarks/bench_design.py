@@ -1,9 +1,11 @@
-"""Design loads: the workspace envelope's cost beside the batched loads, 10^7 UR5 states, Dask scaling.
+"""Design loads: the workspace envelope's cost beside the batched loads, the converging envelope, Dask scaling.
 
 Run: python benchmarks/bench_design.py
-Targets (issue "Design loads"): envelope cost per sample <= 1.3x batched joint_loads per sample;
-batched joint_loads <= 2x batched inverse_dynamics per sample; 10^7 UR5 samples locally <= 10 s;
-two Dask process workers >= 1.6x the throughput of one; per-task overhead reported.
+Targets: envelope sampling per sample <= 1.3x batched joint_loads per sample; batched joint_loads <= 2x
+batched inverse_dynamics per sample; the converging envelope on the UR5 with 5 kg (10^7 samples and the
+refinement, to a 1 % gap between the two streams) <= 2.5x the time of 10^7 batched joint_loads samples,
+measured in the same run (issue 17); two Dask process workers >= 1.6x the throughput of one; per-task
+overhead reported.
 """
 
 import os
@@ -50,14 +52,23 @@ def per_sample(robot):
 
 
 def ten_million(robot):
+    """The converging envelope of 10^7 samples beside 10^7 batched joint_loads (in chunks of the envelope's size)."""
+    rng = np.random.default_rng(1)
+    q, qd, qdd = (rng.uniform(-3, 3, (BATCH, robot.n)) for _ in range(3))
+    calls = -(-10 ** 7 // BATCH)
     start = time.perf_counter()
-    load_envelope(robot, samples=10 ** 7, qdd_max=QDD_MAX)
+    for _ in range(calls):
+        nedyn.joint_loads(robot, q, qd, qdd, axes="local")
+    loads = time.perf_counter() - start
+    start = time.perf_counter()
+    env = load_envelope(robot, samples=10 ** 7, qdd_max=QDD_MAX)
     total = time.perf_counter() - start
-    small = dict(samples=2 ** 16, qdd_max=QDD_MAX)
-    refinement = best_of(lambda: load_envelope(robot, **small), 2) - best_of(
-        lambda: load_envelope(robot, refine=False, **small), 2)
-    print(f"10^7 UR5 states, local         {total:8.2f} s     (of which the refinement about {refinement:.2f} s)"
-          + ("  ok" if total <= 10.0 else "  MISSED (target <= 10 s)"))
+    sampling = best_of(lambda: load_envelope(robot, samples=10 ** 7, qdd_max=QDD_MAX, refine=False), 1)
+    gap = max(float(np.max(g)) for g in env.gap.values())
+    print(f"10^7 batched joint_loads         {loads:8.2f} s     ({calls} calls of {BATCH})")
+    print(f"converging envelope, 10^7        {total:8.2f} s     / joint_loads      {total / loads:5.2f}x"
+          + verdict(total / loads, 2.5) + f"  ({env.samples} states, {env.starts} local searches, largest gap "
+          f"{100 * gap:.3g} %, {'converged' if env.converged else 'NOT converged'}; sampling alone {sampling:.2f} s)")
 
 
 def dask_scaling(robot):

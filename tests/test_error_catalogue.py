@@ -193,6 +193,42 @@ case("cli-calibrate-angles-option")(lambda tmp: main(["calibrate", "2r", "--simu
 case("cli-check-code")(lambda tmp: main(["check", "--term", "M[0,0]", "--expr", "__import__('os').getcwd()"]))
 
 
+
+# --- design: ratings, nedyn size, nedyn envelope ---------------------------------------------------------------
+def _still(tmp):
+    t = np.arange(0.0, 2.0 + 1e-9, 0.01)
+    rows = "\n".join(f"{v:.4f},0.3,-0.2,0,0,0,0" for v in t)
+    return _file(tmp, "c.csv", "t,q1,q2,qd1,qd2,qdd1,qdd2\n" + rows + "\n")
+
+
+def _size(tmp, ratings=None, extra=()):
+    argv = ["size", "2r", "--trajectory", _still(tmp), "--out", str(tmp / "o")] + list(extra)
+    return main(argv + (["--ratings", _file(tmp, "r.toml", ratings)] if ratings else []))
+
+
+def _duty():
+    t = np.arange(0.0, 1.0, 0.01)
+    q = np.zeros((t.size, 2))
+    return nedyn.duty_cycle(nedyn.lecture_arm(), t, q, q, q)
+
+
+def _envelope_check(tmp):
+    env = nedyn.load_envelope(nedyn.lecture_arm(), samples=512, qd_max=0.0, qdd_max=3.0, chunk_size=256)
+    return env.check({"joint1": {"gear": {"estop_deceleration": 50, "momentary_peak_torque": 100}}})
+
+
+case("ratings-unknown-key")(lambda tmp: _duty().check({"joint1": {"gear": {"limit_for_average_torque": 49}}}))
+case("ratings-both-estops")(lambda tmp: _duty().check({"joint1": {"gear": {"estop_torque": 9,
+                                                                          "estop_deceleration": 20}}}))
+case("envelope-estop-beyond-bound")(_envelope_check)
+case("cli-size-unknown-rating-key")(lambda tmp: _size(tmp, "[joint1.gear]\nlimit_for_average_torque = 49\n"))
+case("cli-size-negative-limit")(lambda tmp: _size(tmp, "[joint1.gear]\nrepeated_peak_torque = -5\n"))
+case("cli-envelope-estop-without-bound")(lambda tmp: main(
+    ["envelope", "2r", "--qdd-max", "3", "--qd-max", "1", "--out", str(tmp / "o"), "--ratings",
+     _file(tmp, "r.toml", "[joint1.gear]\nestop_deceleration = 50\nmomentary_peak_torque = 100\n")]))
+case("cli-size-payload-rpy")(lambda tmp: _size(tmp, extra=["--payload", "m=1,inertia=1,1,1,rpy=0,nan,0"]))
+case("cli-size-wrench-window")(lambda tmp: _size(tmp, extra=["--wrench", "force=0,0,-40,frame=tool,t=0.9:5"]))
+
 # --- the table in docs/errors.md --------------------------------------------------------------------------
 ROW = re.compile(r"^\| `(?P<id>[a-z0-9-]+)` \| (?P<input>.+?) \| (?P<error>.+?) \| `(?P<message>.+)` \|$")
 TYPES = {"ModelError": ModelError, "ValueError": ValueError, "ExpressionError": ValueError, "TypeError": TypeError,

@@ -122,3 +122,20 @@ def test_the_compiled_reduction_equals_the_split_of_every_sample():
     every = sample_values(panda, q, qd, qdd, offset)          # (4, n, samples), numpy
     np.testing.assert_allclose(values, every.max(axis=2), rtol=1e-12, atol=1e-12)
     np.testing.assert_array_equal(index, np.argmax(every, axis=2))
+
+
+def test_on_a_six_joint_arm_two_seeds_agree_and_more_samples_never_lower_a_worst_value():
+    """The UR5 with 5 kg on tool0: each seed's two streams agree within 1 %, so do two seeds, and 10^7 samples
+    (which hold the samples and refinement starts of 10^6 with the same seed) find no lower worst value."""
+    from nedyn.design.chunks import QUANTITIES
+
+    ur5 = nedyn.from_urdf(__import__("conftest").urdf_path("ur5")).with_payload(5.0, [0, 0, 0.05], frame="tool0")
+    small, other = (load_envelope(ur5, samples=10 ** 6, qdd_max=10.0, seed=seed) for seed in (0, 1))
+    big = load_envelope(ur5, samples=10 ** 7, qdd_max=10.0, seed=0)
+    assert small.converged and other.converged and big.converged
+    for name in QUANTITIES:
+        a, b, c = (getattr(env, f"peak_{name}") for env in (small, other, big))
+        np.testing.assert_allclose(a, b, rtol=0.01, err_msg=name)
+        assert np.all(c >= a), name
+        assert np.all(getattr(small, f"peak_{name}") >= small.sampled[name])     # the max of raw and refined
+    assert big.samples >= 10 ** 7 > small.samples
