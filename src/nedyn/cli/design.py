@@ -161,12 +161,9 @@ def _bounds(args, robot, ratings):
     except ValueError as exc:
         name, _, rest = str(exc).partition(":")
         raise CLIError(f"--{name.replace('_', '-')}:{rest}") from None
-    for j, r in ratings.items():
-        a = r.get("gear.estop_deceleration")
-        if a is not None and a > qdd[j]:
-            raise CLIError(f"{args.ratings}: joint '{robot.joint_names[j]}': gear.estop_deceleration {a:g} rad/s^2 "
-                           f"needs --qdd-max of at least {a:g} for that joint (the envelope must hold the emergency "
-                           f"stop's states; got {qdd[j]:g}), or give gear.estop_torque")
+    from nedyn.design.envelope_check import estop_covered
+
+    estop_covered(robot, qdd, ratings, "--qdd-max")
     return qd, qdd, q_range
 
 

@@ -51,9 +51,9 @@ def bearing_checks(duty: Any, j: int, r: dict[str, Any], moving: bool
         out["bearing.static_rating"] = (least * p0, r["bearing.static_rating"])
     if "bearing.dynamic_rating" in r and moving:
         weights = np.abs(duty.qd[:, j]) * duty.durations
-        averages = [catalogue.weighted_power_mean(x, weights, catalogue.ROLLER_EXPONENT)
-                    for x in (axial, radial, tilting)]
-        p_c = catalogue.dynamic_equivalent_load(*averages, d_p)
+        axial_av, radial_av, tilting_av = (catalogue.weighted_power_mean(x, weights, catalogue.ROLLER_EXPONENT)
+                                           for x in (axial, radial, tilting))
+        p_c = catalogue.dynamic_equivalent_load(axial_av, radial_av, tilting_av, d_p)
         life = float(catalogue.bearing_life_h(r["bearing.dynamic_rating"],
                                               r.get("bearing.load_factor", DEFAULTS["bearing.load_factor"]), p_c,
                                               duty.average_speed[j] * catalogue.RPM_PER_RAD_S))

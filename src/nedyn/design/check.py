@@ -112,7 +112,7 @@ class RatingCheck:
 
 
 def assemble(names: list[str], ratings: dict[int, dict[str, Any]], found: dict[int, dict[str, tuple[float, float]]],
-             lives: dict[str, NDArray[np.float64]], notes: list[str], **extra: Any) -> RatingCheck:
+             lives: dict[str, Any], notes: list[str], **extra: Any) -> RatingCheck:
     """A :class:`RatingCheck` from ``found[j] = {check: (value, limit)}`` and per-joint extras."""
     n = len(names)
     values, limits = ({name: np.full(n, np.nan) for name in CHECKS} for _ in range(2))

@@ -166,7 +166,7 @@ class LoadEnvelope:
         from nedyn.design.ratings import parse_ratings
 
         parsed = parse_ratings(self.robot, ratings)
-        estop_covered(self, parsed)
+        estop_covered(self.robot, self.qdd_max, parsed)
         holding = None
         if any("brake.holding_torque" in r for r in parsed.values()):
             still = load_envelope(self.robot, samples=STILL_SAMPLES, qd_max=0.0, qdd_max=0.0, q_range=self.q_range,

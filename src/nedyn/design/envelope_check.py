@@ -23,18 +23,19 @@ ENVELOPE_CHECKS = ("gear.momentary_peak_torque", "bearing.static_rating", "beari
                    "brake.holding_torque", "model.effort_limit", "model.velocity_limit")
 
 
-def estop_covered(env: Any, ratings: dict[int, dict[str, Any]]) -> None:
-    """ModelError for an ``estop_deceleration`` beyond the acceleration bound sampled (the envelope lacks it)."""
+def estop_covered(robot: Any, qdd_max: Any, ratings: dict[int, dict[str, Any]], bound: str = "qdd_max") -> None:
+    """ModelError for an ``estop_deceleration`` beyond the acceleration bound ``qdd_max`` (n,) sampled (or to be
+    sampled): the envelope would not hold the emergency stop's states.  ``bound`` names the bound in the message."""
     for j, r in ratings.items():
         a = r.get("gear.estop_deceleration")
-        if a is not None and a > env.qdd_max[j]:
-            raise ModelError(f"joint '{env.robot.joint_names[j]}': gear.estop_deceleration {a:g} rad/s^2 is beyond "
-                             f"the envelope's qdd_max {env.qdd_max[j]:g} rad/s^2, so the envelope does not hold the "
-                             f"emergency stop: sample with qdd_max >= {a:g} (--qdd-max) or give gear.estop_torque")
+        if a is not None and a > qdd_max[j]:
+            raise ModelError(f"joint '{robot.joint_names[j]}': gear.estop_deceleration {a:g} rad/s^2 is beyond the "
+                             f"envelope's {bound} {qdd_max[j]:g} rad/s^2, so the envelope does not hold the emergency "
+                             f"stop: sample with {bound} >= {a:g} or give gear.estop_torque")
 
 
 def _joint(env, j, r, holding):
-    out: dict[str, tuple[float, float]] = {}
+    out = {}
     if "gear.momentary_peak_torque" in r:
         worst = max(float(env.peak_torque[j]), r.get("gear.estop_torque", 0.0))
         out["gear.momentary_peak_torque"] = (worst, r["gear.momentary_peak_torque"])
@@ -57,7 +58,7 @@ def check_envelope(env: Any, ratings: dict[int, dict[str, Any]], holding: Any = 
     ``holding`` (n,) is the quasi-static worst torque for the brakes (N m, joint side), needed when a rating
     names a brake."""
     robot = env.robot
-    estop_covered(env, ratings)
+    estop_covered(robot, env.qdd_max, ratings)
     if holding is None and any("brake.holding_torque" in r for r in ratings.values()):
         raise ValueError("holding: the quasi-static worst torque is needed for brake.holding_torque")
     found, safety = {}, np.full(robot.n, np.nan)

@@ -179,7 +179,8 @@ def parse_payload(text: str, what: str = "--payload") -> dict[str, Any]:
     if "inertia" in numbers:
         out["inertia"] = _inertia(numbers["inertia"], what)
     if "rpy" in numbers:
-        out["inertia"] = _turned(out.get("inertia", np.zeros((3, 3))), numbers["rpy"], what)
+        inertia = out["inertia"] if "inertia" in out else np.zeros((3, 3))
+        out["inertia"] = _turned(np.asarray(inertia, dtype=float), numbers["rpy"], what)
     if "frame" in fields:
         if len(fields["frame"]) != 1:
             raise ModelError(f"{what}: frame takes one name or body index")

@@ -60,9 +60,9 @@ def _torque_lines(check: Any, j: int) -> list[tuple[str, str, float, str, str]]:
     return out
 
 
-def _cycle_lines(check: Any, j: int) -> list[tuple[str, float, str, str]]:
+def _cycle_lines(check: Any, j: int) -> list[tuple[str, float, Any, str]]:
     """[(label, torque N m, style, colour)]: T_av and the rms motor torque x ratio, the values those checks compare."""
-    out = []
+    out: list[tuple[str, float, Any, str]] = []
     if check is None:
         return out
     ratio = check.ratings.get(j, {}).get("gear.ratio", 1.0)
