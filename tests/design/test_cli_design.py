@@ -106,7 +106,9 @@ def test_envelope_writes_parsable_outputs(tmp_path, capsys):
     states = read_rows(out / "worst_states.csv")
     assert len(states) == 10 and states[0]["quantity"] == "torque" and float(states[0]["qdd1"]) == pytest.approx(
         env.worst_state("torque", 0)[2][0], rel=1e-9)
-    assert "| joint1 |" in (out / "envelope.md").read_text()
+    text = (out / "envelope.md").read_text()
+    assert "| joint1 |" in text and text.startswith("# Load envelope of planar_2r\n")
+    assert text.index("## Gap between the two streams") < text.index("## Inputs")
     assert main(argv) == 2
     one_line_error(capsys, "exists", "--force")
 

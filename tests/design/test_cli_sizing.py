@@ -140,3 +140,17 @@ def test_envelope_against_ratings_fails_by_the_momentary_peak_and_says_so(tmp_pa
     text = (out / "envelope.md").read_text()
     assert text.startswith("# Ratings check of planar_2r (envelope): FAILED")
     assert "converged: the two streams agree within" in text
+
+
+def test_a_process_moment_in_the_frames_axes_adds_to_every_joint_about_the_same_axis(tmp_path):
+    """The environment's moment of -2.5 N m about z on the 2r's tool (z: the joints' axis): each joint answers
+    with +2.5 N m on top of its static torque, wherever along the arm the moment acts."""
+    cycle = still_cycle(tmp_path / "c.csv")
+    out = tmp_path / "o"
+    assert main(["size", "2r", "--trajectory", cycle, "--wrench", "moment=0,0,-2.5,frame=tool,t=0.5:1.0",
+                 "--out", str(out)]) == 0
+    static = {"joint1": (M1 * L1 / 2 + M2 * (L1 + L2 / 2)) * G, "joint2": M2 * L2 / 2 * G}
+    for joint, torque in static.items():
+        row = duty_row(out / "duty.csv", joint)
+        assert float(row["peak_torque"]) == pytest.approx(torque + 2.5, rel=1e-9), joint
+        assert 0.5 <= float(row["peak_torque_time"]) <= 1.0

@@ -1,6 +1,7 @@
 """The README's designer workflow: the UR5 cycle and ratings of examples/ through nedyn size."""
 
 import csv
+import hashlib
 import os
 import runpy
 
@@ -71,6 +72,9 @@ def test_the_readme_cycle_with_dwells_two_payloads_and_a_wrench(tmp_path, capsys
     assert round(20000 / life, 2) == 1.24 and round(life, -1) == 16110
     report = (out / "report.md").read_text()
     assert f"gear life {life:.4g} h" in report
+    model = hashlib.sha256(open(urdf_path("ur5"), "rb").read()).hexdigest()
+    assert f"| model | ur5_robot.urdf (sha256 {model}) |" in report
+    assert report.count("| payload | ") == 2 and "| process wrench | force=0,0,-40,frame=tool0,t=1.2:1.5 |" in report
     text = open(ratings).read()
     head, _, rest = text.partition("[shoulder_lift_joint.gear]")
     rest = rest.replace("rated_torque = 67", "rated_torque = 137", 1).replace(

@@ -182,8 +182,9 @@ def _envelope_inputs(args, robot, env):
 def _envelope_text(env, check, inputs):
     from nedyn.design.report import inputs_section
 
-    head = check.report() + "\n" if check is not None else ""
-    return head + inputs_section(inputs) + "\n" + (env.report().replace("# ", "## ", 1) if head else env.report())
+    if check is None:               # the envelope's title and numbers first, then what they were computed from
+        return env.report() + "\n" + inputs_section(inputs)
+    return check.report() + "\n" + inputs_section(inputs) + "\n" + env.report().replace("# ", "## ", 1)
 
 
 def _summary(env):
