@@ -131,7 +131,7 @@ def test_payload_spec_takes_frame_and_refuses_link(arm, tmp_path):
     assert parse_payload("m=5,frame=1")["frame"] == 1          # a body index, as --frame takes it
     with pytest.raises(ModelError, match=r"^--payload: link was renamed frame \(a body or any frame"):
         parse_payload("m=5,com=0,0,0.1,link=tool")
-    with pytest.raises(ModelError, match="expected m, com, inertia, frame"):
+    with pytest.raises(ModelError, match="expected m, com, inertia, rpy, frame"):
         parse_payload("m=5,lnk=tool")
     spec = tmp_path / "load.txt"
     spec.write_text("# an old file\nm=1,com=0,0,0,link=tool\n")
