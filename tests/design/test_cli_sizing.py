@@ -154,3 +154,23 @@ def test_a_process_moment_in_the_frames_axes_adds_to_every_joint_about_the_same_
         row = duty_row(out / "duty.csv", joint)
         assert float(row["peak_torque"]) == pytest.approx(torque + 2.5, rel=1e-9), joint
         assert 0.5 <= float(row["peak_torque_time"]) <= 1.0
+
+
+def test_one_bearing_centre_per_joint_for_the_duty_table_and_the_check(tmp_path, capsys):
+    """The ratings' bearing.offset d of joint 1: at rest its moment lies along the axis, so the tilting moment
+    about the bearing centre is exactly d F_r, F_r = (m1 + m2) g, in duty.csv and in the check alike."""
+    cycle = still_cycle(tmp_path / "c.csv", q=(0.0, 0.7))
+    ratings = tmp_path / "r.toml"
+    ratings.write_text("[joint1.bearing]\noffset = 0.1\nallowable_tilting_moment = 2.5\n")
+    out = tmp_path / "o"
+    assert main(["size", "2r", "--trajectory", cycle, "--ratings", str(ratings), "--out", str(out)]) == 1
+    tilting = 0.1 * (M1 + M2) * G                                  # 2.943 N m > 2.5 N m
+    assert float(duty_row(out / "duty.csv", "joint1")["peak_tilting"]) == pytest.approx(tilting, rel=1e-12)
+    assert f"FAILED: joint1 bearing.allowable_tilting_moment at {tilting / 2.5:.3g}x" in capsys.readouterr().out
+    assert "| bearing centres (m) | joint1 0.1, joint2 0 |" in (out / "report.md").read_text()
+    again = ["size", "2r", "--trajectory", cycle, "--ratings", str(ratings), "--offset", "0.05", "0",
+             "--out", str(tmp_path / "p")]
+    assert main(again) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "bearing.offset 0.1 m of the ratings differs from the offset given (0.05 m)" in err[0]
+    assert not (tmp_path / "p").exists()
