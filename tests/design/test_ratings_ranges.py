@@ -44,8 +44,10 @@ def test_ratings_at_the_ends_of_the_range_compute_finite_checks_without_warnings
         check = duty.check(ratings)
     values = np.concatenate([u[np.isfinite(u)] for u in check.utilisation.values()])
     assert values.size and np.all(np.isfinite(values))
-    torque = np.abs(duty.tau[:, 0]).max() / (1e-6 * 1e-6)      # peak motor torque through ratio and efficiency
-    assert check.utilisation["motor.peak_torque"][0] == pytest.approx(torque / 1e-6)
+    tau, qd = duty.tau[:, 0], duty.qd[:, 0]
+    # the motor's torque through ratio and efficiency: divided by it when the motor drives, times it when driven
+    motor = np.where(tau * qd >= 0, np.abs(tau) / (1e-6 * 1e-6), np.abs(tau) * 1e-6 / 1e-6)
+    assert check.utilisation["motor.peak_torque"][0] == pytest.approx(motor.max() / 1e-6)
 
 
 @pytest.mark.parametrize("offset", [1e300, -1e4, [0.0, 2e3]])
