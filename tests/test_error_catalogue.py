@@ -8,6 +8,7 @@ import warnings
 
 import numpy as np
 import pytest
+import sympy
 
 import nedyn
 from nedyn import Body, DHLink, ModelError, ModelWarning, Robot
@@ -108,6 +109,12 @@ case("urdf-two-parents")(lambda tmp: nedyn.from_urdf(ARM.format(
 case("expression-code")(lambda tmp: parse_expression("__import__('os').system('x')", {}))
 case("expression-huge-power")(lambda tmp: parse_expression("9**9**9**9", {}))
 case("expression-attribute")(lambda tmp: parse_expression("(1).real", {}))
+_LECTURE = {name: sympy.Symbol(name) for name in "m1 m2 l1 l2 lc1 lc2 I1 I2 g theta1 theta2".split()}
+case("expression-too-many-terms")(lambda tmp: parse_expression("(m1+m2+l1+l2+lc1+lc2+I1+I2+g)**64", _LECTURE))
+case("expression-combined-exponent")(lambda tmp: parse_expression("(((theta2+1)**64)**64)**64", _LECTURE))
+case("expression-nested-functions")(lambda tmp: parse_expression("exp(exp(exp(exp(exp(exp(1))))))", {}))
+case("expression-huge-number")(lambda tmp: parse_expression("exp(exp(exp(exp(1))))", {}))
+case("expression-common-denominator")(lambda tmp: parse_expression("tan(theta1 + theta2 + theta1*theta2)**2", _LECTURE))
 
 
 # --- identification ----------------------------------------------------------------------------------------
@@ -191,6 +198,7 @@ case("cli-calibrate-link-option")(lambda tmp: main(["calibrate", "2r", "--simula
 case("cli-calibrate-angles-option")(lambda tmp: main(["calibrate", "2r", "--simulate", "m=1", "--angles", "deg",
                                                       "--out", str(tmp / "o")]))
 case("cli-check-code")(lambda tmp: main(["check", "--term", "M[0,0]", "--expr", "__import__('os').getcwd()"]))
+case("cli-check-too-large")(lambda tmp: main(["check", "--term", "H11", "--expr", "(m1+m2+l1+l2+lc1+lc2+I1+I2+g)**64"]))
 
 
 # --- the table in docs/errors.md --------------------------------------------------------------------------

@@ -88,7 +88,8 @@ def test_torques_grouped_as_the_lecture_writes_them(derivations):
 
 
 def test_grouping_loses_nothing(derivations):
-    from nedyn.symbolic.algebra import normal_form, rate_terms, to_normal_trig
+    from nedyn.symbolic.algebra import rate_terms
+    from nedyn.symbolic.forms import normal_form, to_normal_trig
 
     for eom in derivations.values():
         j = eom.joints

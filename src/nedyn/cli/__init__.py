@@ -67,12 +67,15 @@ def _one_line_warnings():
     import warnings
 
     from nedyn.errors import ModelWarning
-    from nedyn.identification import IdentificationWarning
 
     default = warnings.showwarning
 
     def show(message, category, filename, lineno, file=None, line=None):
-        if issubclass(category, (ModelWarning, IdentificationWarning)):
+        # IdentificationWarning only where its module is loaded: importing it here would load SciPy and the
+        # kernels for every command (0.6 s of a symbolic one)
+        payload = sys.modules.get("nedyn.identification.payload")
+        ours = (ModelWarning,) + ((payload.IdentificationWarning,) if payload is not None else ())
+        if issubclass(category, ours):
             print(f"nedyn: warning: {message}", file=sys.stderr)
         else:
             default(message, category, filename, lineno, file, line)

@@ -4,7 +4,7 @@ to the closed form, Newton-Euler against Lagrange-Euler, and the slide's two mis
 from __future__ import annotations
 
 from nedyn.symbolic import algebra, derive
-from nedyn.symbolic.algebra import normal_form
+from nedyn.symbolic.forms import normal_form
 from nedyn.symbolic.printing import matrix_form_text
 
 # The slide's printed terms (NPTEL lecture 39, "Terms of Generalized Inertia Matrix"), and the

@@ -15,12 +15,15 @@ joint axis, tau_i = z_{i-1} . n_{p,i} (a prismatic joint takes the force's compo
 
 from __future__ import annotations
 
+import functools
+import operator
 from dataclasses import dataclass, field
 
 import sympy as sp
 
-from nedyn.symbolic import algebra
+from nedyn.symbolic import algebra, forms
 from nedyn.symbolic.newton_euler import add, com_acceleration, cross, dot, forward, matmul, matvec, scale
+from nedyn.symbolic.polynomials import Plain, arithmetic
 from nedyn.symbolic.printing import clip_latex, grouped
 
 
@@ -154,28 +157,28 @@ def _eliminated_text(i, p, kids, children, planar, spin_free, latex):
     return " ".join(parts) + " = 0"
 
 
-def _zero(vec, joints):
-    return all(algebra.normal_form(x, joints) == 0 for x in vec)
-
-
 def link_equations(bodies, gravity, joints, robot, simplified=True):
     """Build :class:`LinkEquations` for a robot (see the module docstring)."""
     parent, children = _labels(robot)
     world = _world_kinematics(bodies, joints)
-    shown = algebra.display_form if simplified else (lambda e: e)
+    reactions = [_reaction(kind, parent[i], i + 1) for i in range(len(bodies)) for kind in "fn"]
+    ops = arithmetic([list(d.values()) for d in world] + [gravity, [b.mass for b in bodies]], joints,
+                     tuple(x for r in reactions for x in r)) if simplified else Plain(joints)
+    shown = ops.shown if simplified else (lambda e: e)
+    values = [{key: ops.convert(v) for key, v in d.items()} for d in world], ops.convert(gravity), \
+        ops.convert([b.mass for b in bodies])
     # planar: every joint axis along base z and every reaction moment along it (the lecture's n = (0, 0, tau))
-    planar = simplified and all(_zero(d["u"][:2], joints) for d in world)
-    elims = _eliminations(bodies, gravity, joints, world, parent, children, planar, simplified, shown)
-    balances = [_balance(bodies[i], i, gravity, joints, world, parent, children, simplified, shown)
-                for i in range(len(bodies))]
+    planar = simplified and all(ops.is_zero(d["u"][:2]) for d in values[0])
+    elims = _eliminations(bodies, joints, values, parent, children, planar, simplified, ops, shown)
+    balances = [_balance(i, values, parent, children, simplified, ops, shown) for i in range(len(bodies))]
 
     def tidy(e):        # kinematics of a large robot: simplify the entries that are small
-        return shown(e) if simplified or not algebra.is_small(e, 200) else algebra.display_form(
-            algebra.normal_form(e, joints))
+        return shown(e) if simplified or not algebra.is_small(e, 200) else forms.display_form(
+            forms.normal_form(e, joints))
 
     kinematics = [{"link": i + 1, "ω": [tidy(x) for x in d["w"]], "c": [tidy(x) for x in d["c"]],
                    "v_c": [tidy(x) for x in d["vc"]], "v̇_c": [tidy(x) for x in d["ac"]]}
-                  for i, d in enumerate(world)]
+                  for i, d in enumerate(values[0])]
     return LinkEquations(balances, elims[::-1], kinematics)
 
 
@@ -195,46 +198,55 @@ def _world_kinematics(bodies, joints):
     return world
 
 
-def _eliminations(bodies, gravity, joints, world, parent, children, planar, simplified, shown):
+def _plus(*vs):
+    """The sum of vectors of SymPy expressions or of ring elements (``add`` builds SymPy sums only)."""
+    return [functools.reduce(operator.add, xs) for xs in zip(*vs, strict=True)]
+
+
+def _eliminations(bodies, joints, values, parent, children, planar, simplified, ops, shown):
     """The reaction force and moment at every joint eliminated tip to base, and the torque each gives."""
     n = len(bodies)
+    world, gravity, masses = values
     elims, F, N = [None] * n, [None] * n, [None] * n
     for i in range(n - 1, -1, -1):
         d, b, k, p, kids = world[i], bodies[i], i + 1, parent[i], children[i]
         # the eliminated reaction force and moment at joint i (base axes, about O_{i-1})
-        F[i] = add(scale(b.mass, add(d["ac"], scale(-1, gravity))), *[F[j - 1] for j in kids])
-        r_ci = add(d["c"], scale(-1, d["o"]))
-        N[i] = add(cross(r_ci, F[i]), d["spin"], *[N[j - 1] for j in kids],
-                   *[scale(-1, cross(add(d["c"], scale(-1, world[j - 1]["o"])), F[j - 1])) for j in kids])
+        F[i] = _plus(scale(masses[i], _plus(d["ac"], scale(-1, gravity))), *[F[j - 1] for j in kids])
+        r_ci = _plus(d["c"], scale(-1, d["o"]))
+        N[i] = _plus(cross(r_ci, F[i]), d["spin"], *[N[j - 1] for j in kids],
+                     *[scale(-1, cross(_plus(d["c"], scale(-1, world[j - 1]["o"])), F[j - 1])) for j in kids])
         tau = dot(d["u"], N[i] if b.revolute else F[i])
-        spin_free = simplified and _zero(d["gyro"], joints)
+        spin_free = simplified and ops.is_zero(d["gyro"])
         text = _eliminated_text(k, p, kids, children, planar, spin_free, latex=False)
         ltx = _eliminated_text(k, p, kids, children, planar, spin_free, latex=True)
-        tau = algebra.normal_form(tau, joints) if simplified else tau
         if simplified:          # the torque as the lecture groups it: qdd, qd^2, qd qd, gravity
-            tau_text, tau_latex = grouped(tau, joints), grouped(tau, joints, latex=True)
+            tau = ops.normal(tau)
+            tau_text, tau_latex, tau_shown = grouped(tau, joints), grouped(tau, joints, latex=True), \
+                forms.display_expanded(tau)
         else:
-            tau_text, tau_latex = algebra.brief(tau), clip_latex(tau)
-        elims[i] = Elimination(k, text, ltx, sp.Matrix(F[i]).applyfunc(shown), sp.Matrix(N[i]).applyfunc(shown),
-                               shown(tau), planar, tau_text, tau_latex)
+            tau_text, tau_latex, tau_shown = algebra.brief(tau), clip_latex(tau), tau
+        elims[i] = Elimination(k, text, ltx, sp.Matrix([shown(x) for x in F[i]]),
+                               sp.Matrix([shown(x) for x in N[i]]), tau_shown, planar, tau_text, tau_latex)
     return elims
 
 
-def _balance(b, i, gravity, joints, world, parent, children, simplified, shown):
+def _balance(i, values, parent, children, simplified, ops, shown):
     """The force and moment balance of link i + 1 with its reactions as unknowns (the lecture's per-link form)."""
+    world, gravity, masses = values
     d, k, p, kids = world[i], i + 1, parent[i], children[i]
-    f_in, n_in = _reaction("f", p, k), _reaction("n", p, k)
-    f_out = [_reaction("f", k, j) for j in kids]
-    n_out = [_reaction("n", k, j) for j in kids]
-    force = f_in - sum(f_out, sp.zeros(3, 1)) + b.mass * sp.Matrix(gravity) - b.mass * sp.Matrix(d["ac"])
-    r_ci = sp.Matrix(add(d["c"], scale(-1, d["o"])))
-    moment = n_in - sum(n_out, sp.zeros(3, 1)) - r_ci.cross(f_in) - sp.Matrix(d["spin"])
-    for j, fj in zip(kids, f_out, strict=True):
-        moment += sp.Matrix(add(d["c"], scale(-1, world[j - 1]["o"]))).cross(fj)
-    spin_free = simplified and _zero(d["gyro"], joints)
+    symbols = {name: _reaction(name[0], a, b) for name, a, b in
+               [(f"f_{{{p},{k}}}", p, k), (f"n_{{{p},{k}}}", p, k)]
+               + [(f"{kind}_{{{k},{j}}}", k, j) for j in kids for kind in "fn"]}
+    f_in, n_in = (ops.convert(list(symbols[f"{kind}_{{{p},{k}}}"])) for kind in "fn")
+    f_out = [ops.convert(list(symbols[f"f_{{{k},{j}}}"])) for j in kids]
+    n_out = [ops.convert(list(symbols[f"n_{{{k},{j}}}"])) for j in kids]
+    m = masses[i]
+    force = _plus(f_in, *[scale(-1, f) for f in f_out], scale(m, gravity), scale(-m, d["ac"]))
+    r_ci = _plus(d["c"], scale(-1, d["o"]))
+    moment = _plus(n_in, *[scale(-1, x) for x in n_out], scale(-1, cross(r_ci, f_in)), scale(-1, d["spin"]),
+                   *[cross(_plus(d["c"], scale(-1, world[j - 1]["o"])), fj) for j, fj in zip(kids, f_out, strict=True)])
+    spin_free = simplified and ops.is_zero(d["gyro"])
     ft, mt = _balance_text(k, p, kids, spin_free, latex=False)
     fl, ml = _balance_text(k, p, kids, spin_free, latex=True)
-    reactions = {f"f_{{{p},{k}}}": f_in, f"n_{{{p},{k}}}": n_in}
-    for j, fj, nj in zip(kids, f_out, n_out, strict=True):
-        reactions[f"f_{{{k},{j}}}"], reactions[f"n_{{{k},{j}}}"] = fj, nj
-    return LinkBalance(k, force.applyfunc(shown), moment.applyfunc(shown), ft, mt, fl, ml, reactions)
+    return LinkBalance(k, sp.Matrix([shown(x) for x in force]), sp.Matrix([shown(x) for x in moment]),
+                       ft, mt, fl, ml, symbols)

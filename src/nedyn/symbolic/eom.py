@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING
 import sympy as sp
 
 from nedyn.symbolic import algebra
-from nedyn.symbolic.algebra import display_form, normal_form
+from nedyn.symbolic.forms import display_form, normal_form, to_normal_trig
 
 if TYPE_CHECKING:
     from collections.abc import Callable
@@ -30,6 +30,7 @@ if TYPE_CHECKING:
     from nedyn.symbolic.balances import LinkEquations
 
 TERMS = ("tau", "M", "centripetal", "coriolis", "gravity", "C")
+SHOWN_NODES = 1500      # a difference or derived term larger than this is printed as its size
 _TERM_RE = re.compile(r"^\s*([A-Za-z_]\w*)\s*\[\s*(-?\d+)\s*(?:,\s*(-?\d+)\s*)?\]\s*$")
 # The lecture's names, 1-based: H11 (or the slide's I11), h12 / h122, c11 / h112, γ1 / gamma1 / G1, τ1 / tau1;
 # H_{12} and H1,2 (needed from 10 joints on) too.
@@ -65,10 +66,14 @@ class TermCheck:
         return f"TermCheck(term={self.term!r}, ok={self.ok}, difference={self.difference})"
 
     def __str__(self) -> str:
+        def show(expr: sp.Expr, name: str) -> str:
+            return algebra.text(expr) if algebra.is_small(expr, SHOWN_NODES) else \
+                f"(more than {SHOWN_NODES} terms and factors; see .{name})"
+
         if self.ok:
-            return f"{self.term}: match ({algebra.text(self.derived)})"
-        return (f"{self.term}: differs\n  derived:    {algebra.text(self.derived)}\n"
-                f"  given:      {algebra.text(self.given)}\n  difference: {algebra.text(self.difference)}"
+            return f"{self.term}: match ({show(self.derived, 'derived')})"
+        return (f"{self.term}: differs\n  derived:    {show(self.derived, 'derived')}\n"
+                f"  given:      {algebra.text(self.given)}\n  difference: {show(self.difference, 'difference')}"
                 "   (derived - given)")
 
 
@@ -243,13 +248,19 @@ class EquationsOfMotion:
         TermCheck
             ``.ok`` and ``.difference`` (derived - given, simplified).
         """
+        from nedyn.expressions import check_size
+
         name, index = self._parse_term(term)
         given = self._parse_expr(expr)
+        check_size(given)           # what expanding it costs is bounded, also for a SymPy expression given
         derived = self.exact[name][index]
-        j = self.joints
-        difference = normal_form(derived - algebra.to_normal_trig(given), j)
+        difference = normal_form(derived - to_normal_trig(given), self.joints)
         shown = display_form if self.simplified else (lambda e: e)
-        return TermCheck(term, difference == 0, shown(derived), given, display_form(difference))
+        # a large difference (a wrong guess multiplied out) is kept as it is: collecting it would take longer
+        # than the comparison
+        if algebra.is_small(difference, SHOWN_NODES):
+            difference = display_form(difference)
+        return TermCheck(term, difference == 0, shown(derived), given, difference)
 
     def _parse_label(self, label, kind, digits):
         """(name, (i, k)) of a 1-based lecture name such as H12, h122, c11, G1 (see TERM_HELP)."""

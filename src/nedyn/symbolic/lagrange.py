@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import sympy as sp
 
-from nedyn.symbolic.algebra import normal_form
+from nedyn.symbolic.forms import normal_form
 from nedyn.symbolic.newton_euler import add, cross, dot, forward, matvec
 
 
