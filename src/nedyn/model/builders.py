@@ -18,6 +18,7 @@ from nedyn.model.body import Body, Frame
 from nedyn.model.robot import Robot
 from nedyn.model.spatial import homogeneous, is_symbolic, rot_x, rot_z
 from nedyn.model.values import array as _array
+from nedyn.model.values import exact as _exact_values
 from nedyn.model.values import scalar as _scalar
 
 # Named parameter sets of the two-link arm (kg, m, m/s^2); lc and I follow from the slender bar.
@@ -167,25 +168,6 @@ class DHLink:
     name: str | None = None
 
 
-def _exact_array(value):
-    """An object array of exact SymPy numbers (and the SymPy entries as they are) for a symbolic DH table.
-
-    Floats within 1e-12 of an integer become it (cos(pi/2) = 6e-17 -> 0); other floats the rational of
-    their shortest decimal form (0.4318 -> 2159/5000).
-    """
-    import sympy
-
-    def one(x):
-        if isinstance(x, sympy.Basic):
-            return x.xreplace({f: one(float(f)) for f in x.atoms(sympy.Float)})
-        x = float(x)
-        r = round(x)
-        return sympy.Integer(r) if abs(x - r) <= 1e-12 * max(1.0, abs(x)) else sympy.Rational(repr(x))
-
-    arr = np.asarray(value, dtype=object)
-    return np.vectorize(one, otypes=[object])(arr) if arr.size else arr
-
-
 def _translate(x=0, y=0, z=0):
     return homogeneous(np.eye(3), np.array([x, y, z], dtype=object if is_symbolic([x, y, z]) else float))
 
@@ -250,7 +232,7 @@ def from_dh(links: Iterable[DHLink], convention: str = "standard", gravity: Arra
         raise ModelError("links: a DH table needs at least one link")
     checked = [_checked_link(link, i) for i, link in enumerate(links)]
     # A symbolic table is built in exact arithmetic: a float times a symbol would leak 0.0833.. for 1/12
-    exact = _exact_array if any(is_symbolic([k.a, k.alpha, k.d, k.offset, k.theta, k.mass, k.com, k.inertia])
+    exact = _exact_values if any(is_symbolic([k.a, k.alpha, k.d, k.offset, k.theta, k.mass, k.com, k.inertia])
                                 for k in links) else (lambda value: value)
     bodies = []
     after_previous = exact(np.eye(4))    # DH frame i-1 in body i-1's frame (standard convention)

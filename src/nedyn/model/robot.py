@@ -20,7 +20,7 @@ from nedyn.model.body import Body, Frame
 from nedyn.model.compiled import COLUMNS, N_COLS, CompiledModel, joint_kind
 from nedyn.model.spatial import combine_rigid, is_symbolic
 from nedyn.model.values import array as _array
-from nedyn.model.values import refuse_non_numbers
+from nedyn.model.values import exact, refuse_non_numbers
 from nedyn.renamed import refuses
 
 
@@ -178,14 +178,16 @@ class Robot:
         # Body checks and converts the values as given (its fields are typed as what it stores)
         payload = Body(name="payload", joint="payload", parent=-1, mass=mass, com=cast(np.ndarray, com),
                        inertia=np.zeros((3, 3)) if inertia is None else cast(np.ndarray, inertia))
-        com_body, inertia_body = payload.com, payload.inertia
+        mass, com_body, inertia_body = payload.mass, payload.com, payload.inertia
+        if self.is_symbolic:    # decimals as the rationals typed: 1.5 beside lc2 is 3/2, never 1.5 (a 1e-15 in H22)
+            mass, com_body, inertia_body, pose = exact(mass), exact(com_body), exact(inertia_body), exact(pose)
         if not np.array_equal(pose, np.eye(4)):      # given in a frame of the body: carry it into the body's
             rot, pos = pose[:3, :3], pose[:3, 3]
             com_body, inertia_body = rot @ com_body + pos, rot @ inertia_body @ rot.T
         body = self.bodies[index]
-        m, c, inertia_c = combine_rigid(body.mass, body.com, body.inertia, payload.mass, com_body, inertia_body)
+        m, c, inertia_c = combine_rigid(body.mass, body.com, body.inertia, mass, com_body, inertia_body)
         bodies = list(self.bodies)
-        bodies[index] = body.replace(mass=m, com=c, inertia=0.5 * (inertia_c + inertia_c.T))
+        bodies[index] = body.replace(mass=m, com=c, inertia=(inertia_c + inertia_c.T) / 2)
         return self.replace(bodies=tuple(bodies))
 
     @property

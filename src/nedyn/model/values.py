@@ -88,6 +88,29 @@ def scalar(value: Any, what: str) -> Any:
         raise ModelError(f"{what}: expected a number, got {_short(value)}") from exc
 
 
+def exact(value: Any) -> Any:
+    """``value`` (a number, a SymPy expression or an array of them) with every float an exact SymPy number.
+
+    Floats within 1e-12 of an integer become it (cos(pi/2) = 6e-17 -> 0); other floats the rational of
+    their shortest decimal form (0.4318 -> 2159/5000, 1.5 -> 3/2): what was typed, so that a decimal
+    value next to symbols never leaves a 1e-15 behind in a symbolic term.  Arrays come back as object arrays.
+    """
+    import sympy
+
+    def one(x):
+        if isinstance(x, sympy.Basic):
+            floats = x.atoms(sympy.Float)
+            return x.xreplace({f: one(float(f)) for f in floats}) if floats else x
+        x = float(x)
+        r = round(x)
+        return sympy.Integer(r) if abs(x - r) <= 1e-12 * max(1.0, abs(x)) else sympy.Rational(repr(x))
+
+    if np.ndim(value) == 0:
+        return one(value.item() if isinstance(value, np.ndarray) else value)
+    arr = np.asarray(value, dtype=object)
+    return np.vectorize(one, otypes=[object])(arr) if arr.size else arr
+
+
 def check_inertia(inertia: ArrayLike, who: str, rtol: float = 1e-9, policy: str = "error") -> None:
     """Raise ModelError unless ``inertia`` is symmetric, positive semi-definite and obeys the triangle inequality.
 
