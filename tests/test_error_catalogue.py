@@ -201,6 +201,17 @@ case("cli-check-code")(lambda tmp: main(["check", "--term", "M[0,0]", "--expr", 
 case("cli-check-too-large")(lambda tmp: main(["check", "--term", "H11", "--expr", "(m1+m2+l1+l2+lc1+lc2+I1+I2+g)**64"]))
 
 
+def _loads_of(tmp, header):
+    width = header.count(",") + 1
+    (tmp / "t.csv").write_text(header + "\n" + "\n".join(",".join([f"{k * 0.01:g}"] + ["0"] * (width - 1))
+                                                        for k in range(30)) + "\n")
+    return main(["loads", "2r", "--trajectory", str(tmp / "t.csv"), "--out", str(tmp / "o.csv")])
+
+
+case("cli-loads-degree-column-misnamed")(lambda tmp: _loads_of(tmp, "t,q1,q2,qd1_deg,qd2_deg"))
+case("cli-loads-rad-and-degree-columns")(lambda tmp: _loads_of(tmp, "t,q1,q1_deg,q2"))
+
+
 # --- the table in docs/errors.md --------------------------------------------------------------------------
 ROW = re.compile(r"^\| `(?P<id>[a-z0-9-]+)` \| (?P<input>.+?) \| (?P<error>.+?) \| `(?P<message>.+)` \|$")
 TYPES = {"ModelError": ModelError, "ValueError": ValueError, "ExpressionError": ValueError, "TypeError": TypeError,

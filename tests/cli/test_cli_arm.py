@@ -112,11 +112,12 @@ def test_loads_estimates_rates_from_positions_and_writes_q(tmp_path, capsys):
     inner = slice(20, -20)          # the filter's end windows are less exact
     np.testing.assert_allclose(got[inner], tau[inner], atol=1e-3 * np.abs(tau).max())
     assert (tmp_path / "s.png").stat().st_size > 0
-    # degrees: the same motion given in degrees gives the same torques
+    # degrees: the same motion in columns named in degrees gives the same torques (no option needed: issue 16, 41)
     deg = tmp_path / "deg.csv"
-    deg.write_text("\n".join(["t,q1,q2"] + [f"{a:.17g},{b:.17g},{c:.17g}" for a, b, c in
-                                            zip(t, np.degrees(q[:, 0]), np.degrees(q[:, 1]), strict=True)]) + "\n")
-    assert main(["loads", "2r", "--trajectory", str(deg), "--degrees", "--out", str(tmp_path / "d.csv")]) == 0
+    deg.write_text("\n".join(["t,q1_deg,q2_deg"] + [f"{a:.17g},{b:.17g},{c:.17g}" for a, b, c in
+                                                    zip(t, np.degrees(q[:, 0]), np.degrees(q[:, 1]), strict=True)])
+                   + "\n")
+    assert main(["loads", "2r", "--trajectory", str(deg), "--out", str(tmp_path / "d.csv")]) == 0
     np.testing.assert_allclose(read_csv(str(tmp_path / "d.csv"))[1], data, rtol=1e-8, atol=1e-8)
 
 

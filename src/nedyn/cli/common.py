@@ -22,8 +22,9 @@ PAYLOAD_HELP = ("a load fixed to a body or frame: m=KG[,com=X,Y,Z (m, in that fr
                 "[,Ixy,Ixz,Iyz] (kg m^2, about its centre of mass)][,frame=NAME (a body, a frame such as tool0, "
                 "or a body index; default: the last body)]")
 
-DEGREES_HELP = ("revolute joint angles in degrees (deg, deg/s, deg/s^2): the values given on the command line, "
-                "the joint columns of the CSV files read, and what is printed; files written stay in rad")
+DEGREES_HELP = ("revolute joint angles in degrees (deg, deg/s, deg/s^2): the values given on the command line "
+                "and what is printed; never how a file is read or written: files are SI (q1 in rad), and a "
+                "column in degrees says so in its name (q1_deg, qd1_deg_s, qdd1_deg_s2)")
 
 
 class _RenamedOption(argparse.Action):
@@ -118,18 +119,22 @@ def parse_vector(tokens, what, n):
     return values
 
 
-def has_joint_columns(header, robot, prefix):
-    """True when the header names any per-joint column ``<prefix><i>`` or ``<prefix>_<joint>``."""
+def has_joint_columns(header, robot, prefix, path=""):
+    """True when the header names any per-joint column ``<prefix><i>`` or ``<prefix>_<joint>`` (in degrees too:
+    ``qd1_deg_s``)."""
+    from nedyn.logs.columns import unit_stripped
+
     names = {f"{prefix}{i}" for i in range(1, robot.n + 1)} | {f"{prefix}_{j}" for j in robot.joint_names}
-    return any(name in names for name in header)
+    return any(name in names for name in unit_stripped(path, header, prefix))
 
 
-def read_motion(path, robot, degrees=False, smoothing=0.1):
+def read_motion(path, robot, smoothing=0.1):
     """(t or None, q, qd, qdd) in SI units from a trajectory CSV; qd and qdd, when absent, from q.
 
     The rates are estimated by the identification's zero-phase Savitzky-Golay differentiation
     (:func:`nedyn.logs.signals.derivatives`, window ``smoothing`` s), which needs a
-    ``t`` column of evenly spaced time stamps.  ``degrees``: revolute columns in deg, deg/s, deg/s^2.
+    ``t`` column of evenly spaced time stamps.  Columns are SI unless named in degrees (``q1_deg``,
+    ``qd1_deg_s``, ``qdd1_deg_s2``: :mod:`nedyn.logs.columns`); no option changes that.
     """
     from nedyn.logs.columns import joint_columns
     from nedyn.logs.tables import read_csv
@@ -137,10 +142,8 @@ def read_motion(path, robot, degrees=False, smoothing=0.1):
     header, data = read_csv(path)
     t = data[:, header.index("t")] if "t" in header else None
     (q,) = joint_columns(path, header, data, robot, ("q",))
-    rates = [joint_columns(path, header, data, robot, (p,))[0] if has_joint_columns(header, robot, p) else None
-             for p in ("qd", "qdd")]
-    scale = angle_scale(robot, degrees)
-    q, qd, qdd = (None if x is None else x * scale for x in [q] + rates)
+    qd, qdd = (joint_columns(path, header, data, robot, (p,))[0] if has_joint_columns(header, robot, p, path)
+               else None for p in ("qd", "qdd"))
     if qd is None or qdd is None:
         if t is None:
             raise CLIError(f"{path}:1: no {'qd' if qd is None else 'qdd'} columns and no 't' column to estimate "

@@ -26,7 +26,8 @@ def register(sub):
     p = sub.add_parser(
         "loads", help="joint torques and joint reaction forces along a trajectory",
         description="Read a trajectory CSV (header t,q1..qn[,qd1..qdn,qdd1..qddn], or q_<joint> style names; rad, "
-                    "rad/s, rad/s^2 or m for prismatic joints; qd and qdd estimated from q by a Savitzky-Golay "
+                    "rad/s, rad/s^2 or m for prismatic joints, or degrees where the name says so: q1_deg, "
+                    "qd1_deg_s, qdd1_deg_s2; qd and qdd estimated from q by a Savitzky-Golay "
                     "filter when absent) and write q, qd, qdd, the joint torques and the reaction force and "
                     "moment at every joint, per sample.")
     p.add_argument("robot", metavar="ROBOT", help=ROBOT_HELP)
@@ -50,7 +51,12 @@ def run(args):
     for path, what in targets:
         check_file_target(path, what)
     check_writable([path for path, _ in targets], args.force)
-    t, q, qd, qdd = read_motion(args.trajectory, robot, args.degrees)
+    if args.degrees:           # it once read the file in degrees: say what it does now (issue 16, item 41)
+        import sys
+
+        print(f"nedyn: note: --degrees does not change how {args.trajectory} is read: its columns are read by "
+              "their names (q1 in rad, q1_deg in degrees)", file=sys.stderr)
+    t, q, qd, qdd = read_motion(args.trajectory, robot)
     loads = joint_loads(robot, q, qd, qdd, axes=args.axes)
     columns = [f"{p}{i}" for p in ("q", "qd", "qdd") for i in range(1, robot.n + 1)] + load_columns(robot)
     table = np.hstack([q, qd, qdd, loads_table(robot, loads)])

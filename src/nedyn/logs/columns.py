@@ -3,6 +3,11 @@
 Per-joint columns are named ``<prefix><i>`` (``q1``..``qn``, numbers from 1) or
 ``<prefix>_<joint name>``, or selected by a pattern with one ``*`` standing for the joint
 (``actual_q_*``), or listed in joint order.  With a robot, the columns must be exactly its joints.
+
+Files are SI (rad, rad/s, rad/s^2; m for prismatic joints).  A column in degrees carries the unit
+in its name -- ``q1_deg``, ``qd1_deg_s``, ``qdd1_deg_s2``, ``q_<joint>_deg`` -- and every reader
+reads it as degrees (:func:`degree_scale`); no option changes how a file is read, so what one
+command writes reads back as the same motion whatever flags the next is given.
 """
 
 from __future__ import annotations
@@ -17,6 +22,49 @@ if TYPE_CHECKING:
     import numpy as np
 
     from nedyn.model.robot import Robot
+
+
+# the unit suffix of a joint column in degrees, per quantity
+DEGREE_SUFFIX = {"q": "_deg", "qd": "_deg_s", "qdd": "_deg_s2"}
+_SUFFIX_RE = re.compile(r"_deg(_s2?)?$")
+
+
+def unit_stripped(path, header, quantity):
+    """The header with ``quantity``'s degree suffix taken off its joint columns (``q1_deg`` -> ``q1``).
+
+    A joint column of ``quantity`` with another quantity's suffix (``qd1_deg``) is refused naming the
+    right name, rather than left unread."""
+    suffix = DEGREE_SUFFIX.get(quantity)
+    if suffix is None:
+        return list(header)
+    out = []
+    for c, name in enumerate(header):
+        m = _SUFFIX_RE.search(name)
+        if m and joint_key(name[:m.start()], quantity) is not None:
+            if m.group(0) != suffix:
+                right = name[:m.start()] + suffix
+                raise DataFileError(f"{path}:1:{c + 1}: column '{name}': a {quantity} column in degrees is named "
+                                    f"'{right}' ({'deg' + suffix[4:].replace('_', '/')})")
+            name = name[:m.start()]
+        out.append(name)
+    return out
+
+
+def degree_scale(path, header, quantity, cols, robot=None):
+    """(n,) factors from a quantity's columns ``cols`` to SI: pi/180 for a column named in degrees, else 1.
+
+    DataFileError for a column in degrees of a prismatic joint (its unit is m)."""
+    import numpy as np
+
+    suffix = DEGREE_SUFFIX.get(quantity)
+    scale = np.ones(len(cols))
+    for j, c in enumerate(cols):
+        if suffix is not None and header[c].endswith(suffix):
+            if robot is not None and robot.bodies[j].joint_type != "revolute":
+                raise DataFileError(f"{path}:1:{c + 1}: column '{header[c]}': joint {j + 1} "
+                                    f"('{robot.joint_names[j]}') is prismatic; its column is in m, without '_deg'")
+            scale[j] = np.pi / 180.0
+    return scale
 
 
 def joint_key(name: str, prefix: str) -> int | str | None:
@@ -34,12 +82,17 @@ def joint_columns(path: object, header: Sequence[str], data: np.ndarray, robot: 
                   prefixes: Sequence[str] = ("q", "qd", "qdd")) -> list[np.ndarray]:
     """Pick per-joint columns named ``<prefix>1..<prefix>n`` or ``<prefix>_<joint name>``.
 
-    Returns one ``(rows, n)`` array per prefix, in the robot's joint order.  The columns of a
+    Returns one ``(rows, n)`` array per prefix, in the robot's joint order and in SI units (columns
+    named in degrees, ``q1_deg``, converted: :func:`degree_scale`).  The columns of a
     prefix must be exactly the robot's joints: DataFileError names the first missing column,
     and a column for a joint the robot does not have (``q7`` on a six-joint arm, ``q_<name>``
     with an unknown name).  (:func:`table_columns` does the matching.)
     """
-    return [data[:, table_columns(path, header, prefix, None, robot)[0]] for prefix in prefixes]
+    out = []
+    for prefix in prefixes:
+        cols = table_columns(path, header, prefix, None, robot)[0]
+        out.append(data[:, cols] * degree_scale(path, header, prefix, cols, robot))
+    return out
 
 
 def name_order(names: Sequence[str], robot: Robot, what: str, extra_ok: bool = False) -> list[int]:
@@ -90,7 +143,7 @@ def table_columns(path, header, quantity, spec, robot=None, required=True):
     pattern with one ``*`` (numbers from 0 or 1, as the file has them, or names), or a list of
     column names in joint order.  With ``robot`` the columns must be exactly its joints.
     """
-    found = _matches(header, quantity, spec)
+    found = _matches(unit_stripped(path, header, quantity) if spec is None else header, quantity, spec)
     if not isinstance(spec, (str, type(None))):
         absent = [spec[k] for c, k in found if c < 0]
         if absent:

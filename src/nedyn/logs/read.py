@@ -31,7 +31,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from nedyn.errors import DataFileError
-from nedyn.logs.columns import table_columns
+from nedyn.logs.columns import degree_scale, table_columns
 from nedyn.logs.log import QUANTITIES, Log
 from nedyn.logs.tables import read_table
 from nedyn.renamed import refuses
@@ -67,7 +67,9 @@ def read_log(path: str | os.PathLike[str], robot: Robot | None = None, format: s
         of column names in joint order.  Overrides the format's own names.
     degrees : bool
         True: the log's revolute joint positions, velocities and accelerations are in degrees
-        (converted to rad; prismatic joints untouched; needs ``robot``).
+        (converted to rad; prismatic joints untouched; needs ``robot``), for a log whose names
+        cannot say so.  A table's columns named in degrees (``q1_deg``, ``qd1_deg_s``,
+        ``qdd1_deg_s2``) are read as degrees without it (and refuse it).
     topic : str, optional
         ROS 2 bags: the ``sensor_msgs/msg/JointState`` topic (default ``/joint_states``).
     resample : float or (M,) array, optional
@@ -98,7 +100,7 @@ def read_log(path: str | os.PathLike[str], robot: Robot | None = None, format: s
     else:
         if topic is not None:
             raise ValueError(f"topic: applies to ROS 2 bags, not to a {fmt} table")
-        log = _read_table_log(path, fmt, columns, robot, sort=resample is not None)
+        log = _read_table_log(path, fmt, columns, robot, sort=resample is not None, degrees_too=degrees)
     if degrees:
         log = _degrees(log, robot)
     if resample is not None:
@@ -132,7 +134,7 @@ def _degrees(log, robot):
 
 
 # --- tables ------------------------------------------------------------------------------------
-def _read_table_log(path, fmt, columns, robot, sort):
+def _read_table_log(path, fmt, columns, robot, sort, degrees_too=False):
     header, data, lines = read_table(path)
     spec = _spec(path, fmt, header, columns)
     tcol = _time_column(path, header, spec.get("t"))
@@ -146,7 +148,11 @@ def _read_table_log(path, fmt, columns, robot, sort):
         if names is not None and found != names:
             raise DataFileError(f"{path}:1: the {quantity} columns name other joints than the q columns")
         names = found if quantity == "q" else names
-        picked[quantity] = data[:, cols]
+        scale = degree_scale(path, header, quantity, cols, robot)     # q1_deg: a column in degrees says so
+        if degrees_too and (scale != 1).any():
+            raise ValueError(f"degrees=True: {path}'s {quantity} columns are named in degrees already "
+                             f"('{header[cols[int(np.argmax(scale != 1))]]}'); leave degrees out")
+        picked[quantity] = data[:, cols] * scale
     if picked["qdd"] is not None and picked["qd"] is None:
         raise DataFileError(f"{path}:1: qdd columns without qd columns; give both, or qd alone, or neither")
     t = data[:, tcol]
