@@ -54,9 +54,7 @@ def test_every_latex_line_typesets(derivations, name):
     rows = equation_lines(latex)
     assert len(rows) > 3 * eom.n
     render(rows)
-    standalone = eom.latex(steps=steps, standalone=True)
-    assert equation_lines(standalone) and len(equation_lines(standalone)) == len(rows)
-    render(equation_lines(standalone))
+    # the standalone document is for TeX (bmatrix, long rows broken): tests/symbolic/test_latex_document.py
     blocks = re.findall(r"```math\n(.*?)\n```", eom.markdown(steps=steps), re.S)
     assert len(blocks) == len(rows)
     render(blocks)

@@ -4,11 +4,16 @@ each torque as the sum of those terms, then every term.
 
 The LaTeX is kept to what both TeX and matplotlib's mathtext typeset (matrices as bracketed
 ``\\substack`` columns, labels by ``\\underset``), so every line renders without a TeX
-installation too; the Markdown puts each equation in a fenced ``math`` block, which code-hosting
+installation too; the ``standalone`` document is for pdflatex and lualatex instead: amsmath's
+``bmatrix`` (text-size matrices), headings with their math in math mode, ASCII source, and long
+equations broken at their top-level + and - onto aligned lines.  The Markdown puts each equation
+in a fenced ``math`` block, which code-hosting
 sites render without markdown mangling the backslashes and underscores.
 """
 
 from __future__ import annotations
+
+import itertools
 
 import sympy as sp
 
@@ -23,6 +28,11 @@ SECTIONS = {
     "coriolis": ("Coriolis terms c_im = h_ijk", "the coefficient of θ̇jθ̇k (j < k, pair m) in τi"),
     "gravity": ("Gravity terms γ_i = G_i", "τi at rest"),
 }
+# the same headings for a LaTeX document: their math in math mode, the source ASCII
+LATEX_HEADINGS = {"M": "Inertia matrix $H$ (symmetric)", "centripetal": "Centripetal terms $h_{ij} = h_{ijj}$",
+                  "coriolis": "Coriolis terms $c_{im} = h_{ijk}$", "gravity": "Gravity terms $\\gamma_i = G_i$"}
+# a document line's width, in characters of what is typeset (A4 landscape, 1.5 cm margins, 10 pt)
+LINE_WIDTH = 120
 
 
 def aliases(eom, name, label, index):
@@ -148,28 +158,39 @@ def _program_lines(eom, show, latex=False):
 
 # --- LaTeX ---------------------------------------------------------------------------------------
 
-def _column(entries):
-    return "\\left[\\substack{" + " \\\\ ".join(entries) + "}\\right]"
-
-
-def _matrix(rows):
+def _matrix(rows, document=False):
+    """A bracketed matrix: ``\\substack`` columns (mathtext), or amsmath's ``bmatrix`` in a document."""
+    if document:
+        return "\\begin{bmatrix}" + " \\\\ ".join(" & ".join(r) for r in rows) + "\\end{bmatrix}"
     columns = zip(*rows, strict=True)
     return "\\left[" + "\\;".join("\\substack{" + " \\\\ ".join(c) + "}" for c in columns) + "\\right]"
 
 
-def matrix_form_latex(eom):
+def _column(entries, document=False):
+    return _matrix([[e] for e in entries], document) if document else \
+        "\\left[\\substack{" + " \\\\ ".join(entries) + "}\\right]"
+
+
+def matrix_form_latex(eom, document=False):
     n = eom.n
-    tau = _column([f"\\tau_{{{i + 1}}}" for i in range(n)])
-    H = _matrix([[f"H_{{{i + 1}{k + 1}}}" for k in range(n)] for i in range(n)])
-    h = _matrix([[f"h_{{{i + 1}{k + 1}}}" for k in range(n)] for i in range(n)])
-    acc = _column([f"\\ddot{{\\theta}}_{{{i + 1}}}" for i in range(n)])
-    sq = _column([f"\\dot{{\\theta}}_{{{i + 1}}}^{{2}}" for i in range(n)])
+
+    def column(entries):
+        return _column(entries, document)
+
+    def matrix(rows):
+        return _matrix(rows, document)
+
+    tau = column([f"\\tau_{{{i + 1}}}" for i in range(n)])
+    H = matrix([[f"H_{{{i + 1}{k + 1}}}" for k in range(n)] for i in range(n)])
+    h = matrix([[f"h_{{{i + 1}{k + 1}}}" for k in range(n)] for i in range(n)])
+    acc = column([f"\\ddot{{\\theta}}_{{{i + 1}}}" for i in range(n)])
+    sq = column([f"\\dot{{\\theta}}_{{{i + 1}}}^{{2}}" for i in range(n)])
     out = f"{tau} = \\underset{{\\text{{inertia}}}}{{{H}}} {acc} + \\underset{{\\text{{centripetal}}}}{{{h}}} {sq}"
     if eom.pairs:
-        c = _matrix([[f"c_{{{i + 1}{m + 1}}}" for m in range(len(eom.pairs))] for i in range(n)])
-        prods = _column([f"\\dot{{\\theta}}_{{{j + 1}}} \\dot{{\\theta}}_{{{k + 1}}}" for j, k in eom.pairs])
+        c = matrix([[f"c_{{{i + 1}{m + 1}}}" for m in range(len(eom.pairs))] for i in range(n)])
+        prods = column([f"\\dot{{\\theta}}_{{{j + 1}}} \\dot{{\\theta}}_{{{k + 1}}}" for j, k in eom.pairs])
         out += f" + \\underset{{\\text{{Coriolis}}}}{{{c}}} {prods}"
-    gamma = _column([f"\\gamma_{{{i + 1}}}" for i in range(n)])
+    gamma = column([f"\\gamma_{{{i + 1}}}" for i in range(n)])
     return out + f" + \\underset{{\\text{{gravity}}}}{{{gamma}}}"
 
 
@@ -186,17 +207,27 @@ def _vector_latex(values):
     return "\\left[" + ",\\; ".join(clip_latex(v) for v in values) + "\\right]^{T}"
 
 
+def _vector_rows(name, values, document):
+    """``name &= [x, y, z]^T``; in a document a column, or one row per component where the column is too wide."""
+    if not document:
+        return [f"{name} &= {_vector_latex(values)}"]
+    entries = [clip_latex(v) for v in values]
+    if max(_width(e) for e in entries) + _width(name) + 8 <= LINE_WIDTH:
+        return [f"{name} &= {_column(entries, document=True)}"]
+    return [f"\\left({name}\\right)_{{{axis}}} &= {e}" for axis, e in zip("xyz", entries, strict=True)]
+
+
 _KINEMATICS_LATEX = {"ω": "\\omega_{{{}}}", "c": "c_{{{}}}", "v_c": "v_{{c{}}}", "v̇_c": "\\dot{{v}}_{{c{}}}"}
 
 
-def steps_latex(eom):
+def steps_latex(eom, document=False):
     """(heading, [equation rows "lhs & = rhs"]) of the per-link balances, kinematics and eliminations."""
     le = eom.link_equations
     balances = []
     for b in le.balances:
         balances += [f"\\text{{link {b.link}:}}\\quad & {b.force_latex}", f"& {b.moment_latex}"]
-    kinematics = [f"{_KINEMATICS_LATEX[key].format(k['link'])} &= {_vector_latex(value)}"
-                  for k in le.kinematics for key, value in k.items() if key != "link"]
+    kinematics = [row for k in le.kinematics for key, value in k.items() if key != "link"
+                  for row in _vector_rows(_KINEMATICS_LATEX[key].format(k["link"]), value, document)]
     elims = []
     for e in le.eliminations:
         elims += [f"\\text{{link {e.link}:}}\\quad & {e.latex}", f"\\tau_{{{e.link}}} &= {e.tau_latex}"]
@@ -205,9 +236,9 @@ def steps_latex(eom):
             ("Eliminating the reaction forces, from the tip to the base", elims)]
 
 
-def closed_form_latex(eom):
+def closed_form_latex(eom, document=False):
     """[(heading, rows)] of the closed form: the matrix form, each torque by its terms, every term."""
-    rows = [matrix_form_latex(eom)]
+    rows = [matrix_form_latex(eom, document)]
     if not eom.simplified:
         program = [r.strip().replace(" = ", " &= ", 1) for r in _program_lines(eom, algebra.latex, latex=True)[1:]]
         return [("Closed form", rows), ("The torques after common-subexpression elimination", program)]
@@ -216,7 +247,7 @@ def closed_form_latex(eom):
     for name, label, index, expr in eom.entries():
         if name != section:
             section = name
-            out.append((SECTIONS[name][0], []))
+            out.append((LATEX_HEADINGS[name] if document else SECTIONS[name][0], []))
         names = [_label_latex(label)] + [_label_latex(a) for a in aliases(eom, name, label, index)]
         out[-1][1].append(f"{' = '.join(names)} &= {clip_latex(expr)}")
     if any(f != 0 for f in eom.friction):
@@ -225,8 +256,8 @@ def closed_form_latex(eom):
     return out
 
 
-def _sections(eom, steps):
-    return (steps_latex(eom) if steps else []) + closed_form_latex(eom)
+def _sections(eom, steps, document=False):
+    return (steps_latex(eom, document) if steps else []) + closed_form_latex(eom, document)
 
 
 def eom_latex(eom, steps=False, standalone=False):
@@ -234,14 +265,70 @@ def eom_latex(eom, steps=False, standalone=False):
     if not standalone:
         rows = [r if "&" in r else "& " + r for _, block in sections for r in block]
         return "\\begin{aligned}\n" + " \\\\\n".join(rows) + "\n\\end{aligned}"
-    title = f"Equations of motion of {eom.robot.name.replace('_', ' ')} ({_NAMES[eom.method]})"
+    return latex_document(eom, _sections(eom, steps, document=True))
+
+
+def latex_document(eom, sections):
+    """A document for pdflatex and lualatex: ASCII source, math in math mode, long lines broken."""
+    title = f"Equations of motion of {tex_text(eom.robot.name)} ({_NAMES[eom.method]})"
     out = ["\\documentclass[10pt]{article}", "\\usepackage[a4paper,landscape,margin=1.5cm]{geometry}",
            "\\usepackage{amsmath}", "\\allowdisplaybreaks", f"\\title{{{title}}}", "\\author{nedyn}", "\\date{}",
            "\\begin{document}", "\\maketitle"]
     for heading, block in sections:
-        rows = [r if "&" in r else "& " + r for r in block]
+        rows = [line for r in block for line in broken(r if _top_level(r, "&") else "& " + r)]
         out += [f"\\section*{{{heading}}}", "\\begin{align*}", " \\\\\n".join(rows), "\\end{align*}"]
     return "\n".join(out + ["\\end{document}"]) + "\n"
+
+
+_TEX_SPECIAL = {"\\": "\\textbackslash{}", "{": "\\{", "}": "\\}", "$": "\\$", "&": "\\&", "#": "\\#",
+                "^": "\\^{}", "_": "\\_", "%": "\\%", "~": "\\~{}"}
+
+
+def tex_text(text):
+    """``text`` for a LaTeX text-mode line: its special characters escaped, what is not ASCII as ``?``."""
+    return "".join(_TEX_SPECIAL.get(ch, ch if ch.isascii() and ch.isprintable() else "?") for ch in text)
+
+
+def _width(latex):
+    """About how many characters ``latex`` typesets to: commands, braces and sizing left out."""
+    import re
+
+    bare = re.sub(r"\\(left|right|begin\{\w+\}|end\{\w+\}|[;,!]|quad|qquad|dot|ddot|text)", "", latex)
+    named = re.sub(r"\\([A-Za-z]+)", lambda m: "x" * min(len(m.group(1)), 3), bare)
+    return len(named.replace("{", "").replace("}", ""))
+
+
+def _top_level(latex, *marks):
+    """Positions in ``latex`` where one of ``marks`` starts outside braces, ``\\left..\\right`` and environments."""
+    found, depth = [], 0
+    for i, ch in enumerate(latex):
+        if latex.startswith(("\\left", "\\begin"), i) or ch == "{":
+            depth += 1
+        elif latex.startswith(("\\right", "\\end"), i) or ch == "}":
+            depth -= 1
+        elif depth == 0 and latex.startswith(marks, i):
+            found.append(i)
+    return found
+
+
+def broken(row, width=LINE_WIDTH):
+    """An ``align*`` row ``lhs &= rhs`` as rows of at most ``width`` typeset characters, cut at the top-level
+    + and - of its right side; the continued rows are aligned after the ``&`` and indented."""
+    amps = _top_level(row, "&")
+    if _width(row) <= width or not amps:
+        return [row]
+    head, rhs = row[:amps[0] + 1], row[amps[0] + 1:]
+    lead = "= " if rhs.startswith("= ") else ""
+    body = rhs[len(lead):]
+    cuts = [0] + [i + 1 for i in _top_level(body, " + ", " - ") if i > 0] + [len(body)]
+    rows, line, empty = [], head + lead, True
+    for a, b in itertools.pairwise(cuts):
+        piece = body[a:b].strip()
+        if not empty and _width(line + piece) > width:
+            rows.append(line.rstrip())
+            line = "&\\qquad {} "
+        line, empty = line + piece + " ", False
+    return rows + [line.rstrip()]
 
 
 def eom_markdown(eom, steps=False):
