@@ -38,7 +38,6 @@ def test_check_match_and_mismatch(capsys):
     (("check", "--term", "M[5,0]", "--expr", "1"), "out of range"),
     (("check", "--term", "M[0,0]", "--expr", "((m1"), "cannot parse"),
     (("check", "--term", "M[0,0]", "--expr", "foo*m1"), "unknown symbol 'foo'"),
-    (("eom", "--method", "lagrange", "--steps"), "--steps"),
     (("eom", "--robot", "missing.toml"), "missing.toml"),
 ])
 def test_errors_are_one_line_exit_2(capsys, argv, message):

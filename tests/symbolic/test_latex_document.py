@@ -21,7 +21,7 @@ CASES = [
     ["--steps"],                                                               # the document
     ["--robot", "2r:m2=1.5", "--payload", "m=3,frame=tool", "--steps"],
     ["--robot", "examples/planar_3r_symbolic.toml", "--steps"],                # rows of ~600 characters
-    ["--method", "lagrange"],
+    ["--method", "lagrange", "--steps"],
 ]
 # outside math: the commands of the document's frame only
 TEXT_COMMANDS = {"documentclass", "usepackage", "allowdisplaybreaks", "title", "author", "date", "begin", "end",
@@ -70,7 +70,7 @@ ENGINES = [e for e in ("pdflatex", "lualatex") if shutil.which(e)]
 
 @pytest.mark.skipif(not ENGINES, reason="no TeX engine installed (pdflatex, lualatex: apt-get install "
                                         "texlive-latex-base texlive-luatex)")
-@pytest.mark.parametrize("args", CASES[:3], ids=lambda a: " ".join(a))
+@pytest.mark.parametrize("args", CASES, ids=lambda a: " ".join(a))
 def test_the_document_compiles_with_pdflatex_and_lualatex(capsys, tmp_path, args):
     (tmp_path / "eom.tex").write_text(_document(capsys, args), encoding="ascii")
     for engine in ENGINES:

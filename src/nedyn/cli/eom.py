@@ -20,10 +20,12 @@ def register(subparsers):
     _common(p)
     p.add_argument("--format", choices=("text", "latex", "markdown"), default="text")
     p.add_argument("--steps", action="store_true",
-                   help="also print the per-link balances, the kinematics of every link and the eliminations "
-                        "(Newton-Euler)")
+                   help="also print the steps: the per-link balances, the kinematics of every link and the "
+                        "eliminations (Newton-Euler); T, V, dL/dthetadot, d/dt dL/dthetadot and dL/dtheta per joint "
+                        "(--method lagrange)")
     p.add_argument("--standalone", action="store_true",
-                   help="--format latex: a complete LaTeX document (pdflatex compiles it) instead of a fragment")
+                   help="--format latex: a complete LaTeX document (pdflatex and lualatex compile it) instead of a "
+                        "fragment")
     p.set_defaults(func=run_eom)
 
     c = subparsers.add_parser(
@@ -83,8 +85,6 @@ def _robot(args):
 def run_eom(args):
     from nedyn.symbolic import derive
 
-    if args.steps and args.method != "newton-euler":
-        raise CLIError("--steps: the per-link balances belong to --method newton-euler")
     if args.standalone and args.format != "latex":
         raise CLIError("--standalone: a complete document is made for --format latex")
     eom = derive(_robot(args), method=args.method)

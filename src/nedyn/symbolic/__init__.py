@@ -21,6 +21,7 @@ if TYPE_CHECKING:
 
     from nedyn.model.robot import Robot
     from nedyn.symbolic.balances import LinkEquations
+    from nedyn.symbolic.lagrange import LagrangeSteps
 
 METHODS = ("newton-euler", "lagrange")
 
@@ -61,7 +62,7 @@ def derive(robot: Robot, method: str = "newton-euler", simplify: bool | None = N
         raise ValueError(f"simplify=True: expanding the torques of a {joints.n}-joint robot into normal form takes "
                          f"minutes and gives pages per entry (allowed up to {algebra.EXPAND_AT_MOST} joints; measured "
                          "2 s for 4 and 7 s for 5 Puma joints); use simplify=False and .code()")
-    steps: Callable[[], LinkEquations] | None
+    steps: Callable[[], LinkEquations | LagrangeSteps]
     if key == "newton-euler":
         from nedyn.symbolic.balances import link_equations
 
@@ -70,8 +71,11 @@ def derive(robot: Robot, method: str = "newton-euler", simplify: bool | None = N
         def steps() -> LinkEquations:        # built on first use
             return link_equations(bodies, gravity, joints, robot, simplified)
     else:
-        tau = lagrange.torques(bodies, gravity, joints, simplify=simplified)
-        steps = None
+        derivation = lagrange.steps(bodies, gravity, joints, simplify=simplified)
+        tau = derivation.torques
+
+        def steps() -> LagrangeSteps:         # the energies and derivatives the torques came from
+            return derivation
     return EquationsOfMotion(robot, key, joints, bodies, tau, simplified, steps)
 
 

@@ -18,6 +18,7 @@ import sympy as sp
 
 from nedyn.symbolic import algebra
 from nedyn.symbolic.forms import display_form, normal_form, to_normal_trig
+from nedyn.symbolic.printing import eom_latex, eom_markdown, eom_text
 
 if TYPE_CHECKING:
     from collections.abc import Callable
@@ -28,8 +29,10 @@ if TYPE_CHECKING:
     from nedyn.model.robot import Robot
     from nedyn.symbolic.algebra import BodyParams, Joints
     from nedyn.symbolic.balances import LinkEquations
+    from nedyn.symbolic.lagrange import LagrangeSteps
 
 TERMS = ("tau", "M", "centripetal", "coriolis", "gravity", "C")
+_METHOD_NAMES = {"newton-euler": "Newton-Euler", "lagrange": "Lagrange-Euler"}
 SHOWN_NODES = 1500      # a difference or derived term larger than this is printed as its size
 _TERM_RE = re.compile(r"^\s*([A-Za-z_]\w*)\s*\[\s*(-?\d+)\s*(?:,\s*(-?\d+)\s*)?\]\s*$")
 # The lecture's names, 1-based: H11 (or the slide's I11), h12 / h122, c11 / h112, γ1 / gamma1 / G1, τ1 / tau1;
@@ -129,11 +132,11 @@ class EquationsOfMotion:
         joints: Joints
         _bodies: list[BodyParams]
         _rigid: list[sp.Expr]
-        _link_equations: Callable[[], LinkEquations] | None
-        _steps: LinkEquations
+        _link_equations: Callable[[], LinkEquations | LagrangeSteps] | None
+        _steps: LinkEquations | LagrangeSteps
 
     def __init__(self, robot: Robot, method: str, joints: Joints, bodies: list[BodyParams], tau_rigid: list[sp.Expr],
-                 simplified: bool, link_equations: Callable[[], LinkEquations] | None = None) -> None:
+                 simplified: bool, link_equations: Callable[[], LinkEquations | LagrangeSteps] | None = None) -> None:
         set_ = functools.partial(object.__setattr__, self)      # frozen: set once, here
         set_("robot", robot), set_("method", method), set_("simplified", simplified)
         set_("joints", joints), set_("_bodies", bodies)
@@ -200,8 +203,17 @@ class EquationsOfMotion:
     @property
     def link_equations(self) -> LinkEquations:
         """Per link the force and moment balances and the eliminations (Newton-Euler only, :mod:`.balances`)."""
-        if self._link_equations is None:
-            raise AttributeError(f"link_equations: only a Newton-Euler derivation has them (this one is {self.method})")
+        return self._built_steps("newton-euler", "link_equations", "lagrange_steps")
+
+    @property
+    def lagrange_steps(self) -> LagrangeSteps:
+        """T_i, V_i, T, V and per joint dL/d(qd_i), d/dt dL/d(qd_i), dL/d(q_i) (Lagrange only, :mod:`.lagrange`)."""
+        return self._built_steps("lagrange", "lagrange_steps", "link_equations")
+
+    def _built_steps(self, method, name, other):
+        if self.method != method or self._link_equations is None:
+            raise AttributeError(f"{name}: only a {_METHOD_NAMES[method]} derivation has them (this one is "
+                                 f"{self.method}; see .{other})")
         if "_steps" not in self.__dict__:       # built once, on first use (seconds for three joints)
             object.__setattr__(self, "_steps", self._link_equations())
         return self._steps
@@ -256,8 +268,7 @@ class EquationsOfMotion:
         derived = self.exact[name][index]
         difference = normal_form(derived - to_normal_trig(given), self.joints)
         shown = display_form if self.simplified else (lambda e: e)
-        # a large difference (a wrong guess multiplied out) is kept as it is: collecting it would take longer
-        # than the comparison
+        # a large difference (a wrong guess multiplied out) is kept as it is: collecting it costs more than comparing
         if algebra.is_small(difference, SHOWN_NODES):
             difference = display_form(difference)
         return TermCheck(term, difference == 0, shown(derived), given, difference)
@@ -347,8 +358,6 @@ class EquationsOfMotion:
 
     def text(self, steps: bool = False) -> str:
         """Plain-text textbook layout; ``steps``: the per-link balances and eliminations first (Newton-Euler)."""
-        from nedyn.symbolic.printing import eom_text
-
         return eom_text(self, steps)
 
     def latex(self, steps: bool = False, standalone: bool = False) -> str:
@@ -357,14 +366,10 @@ class EquationsOfMotion:
         An ``aligned`` block to paste into a document, or with ``standalone`` a complete document
         (``article``, ``amsmath``) that ``pdflatex`` compiles as it is.
         """
-        from nedyn.symbolic.printing import eom_latex
-
         return eom_latex(self, steps, standalone)
 
     def markdown(self, steps: bool = False) -> str:
         """Markdown, each equation in a fenced ``math`` block (rendered by GitHub and GitLab)."""
-        from nedyn.symbolic.printing import eom_markdown
-
         return eom_markdown(self, steps)
 
     def _repr_latex_(self):

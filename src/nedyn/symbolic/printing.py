@@ -125,7 +125,7 @@ def eom_text(eom, steps=False):
     head = f"Equations of motion of {eom.robot.name} ({_NAMES[eom.method]})"
     lines = [head, "=" * len(head)]
     if steps:
-        lines += [eom.link_equations.text(), ""]
+        lines += [(eom.link_equations if eom.method == "newton-euler" else eom.lagrange_steps).text(), ""]
     lines += ["Closed form:", "  " + matrix_form_text(eom)]
     if not eom.simplified:
         return "\n".join(lines + [""] + _program_lines(eom, algebra.text))
@@ -222,6 +222,8 @@ _KINEMATICS_LATEX = {"ω": "\\omega_{{{}}}", "c": "c_{{{}}}", "v_c": "v_{{c{}}}"
 
 def steps_latex(eom, document=False):
     """(heading, [equation rows "lhs & = rhs"]) of the per-link balances, kinematics and eliminations."""
+    if eom.method != "newton-euler":
+        return _lagrange_latex(eom)
     le = eom.link_equations
     balances = []
     for b in le.balances:
@@ -234,6 +236,21 @@ def steps_latex(eom, document=False):
     return [("Newton-Euler balance of each link (base frame)", balances),
             ("Kinematics substituted (base frame)", kinematics),
             ("Eliminating the reaction forces, from the tip to the base", elims)]
+
+
+_LAGRANGE_LATEX = {"T_i": "T_{{{i}}}", "V_i": "V_{{{i}}}", "T": "T", "V": "V",
+                   "p": "\\frac{{\\partial L}}{{\\partial \\dot{{\\theta}}_{{{i}}}}}",
+                   "dp": "\\frac{{d}}{{dt}} \\frac{{\\partial L}}{{\\partial \\dot{{\\theta}}_{{{i}}}}}",
+                   "f": "\\frac{{\\partial L}}{{\\partial \\theta_{{{i}}}}}"}
+
+
+def _lagrange_latex(eom):
+    """(heading, rows) of the Lagrange-Euler steps: the energies, then per joint the derivatives of L = T - V."""
+    from nedyn.symbolic.forms import display_form
+
+    rows = eom.lagrange_steps.rows(lambda e: clip_latex(display_form(e)), _LAGRANGE_LATEX)
+    return [("Lagrange-Euler: the energies and the derivatives of L = T - V (base frame)",
+             [f"{lhs} &= {rhs}" for lhs, rhs in rows])]
 
 
 def closed_form_latex(eom, document=False):
