@@ -1,8 +1,9 @@
 """One line on the terminal while kernels compile for the first time, instead of silence.
 
 Numba compiles each kernel on its first call and caches it on disk; a later process loads
-it in milliseconds.  When a compilation takes longer than ``DELAY`` seconds, and the
-notice is enabled (the command line enables it), one line is printed, once per process::
+it in milliseconds.  When numba actually compiles (not a load from the cache) for longer than
+``DELAY`` seconds, and the notice is enabled (the command line enables it), one line is
+printed, once per process::
 
     nedyn: compiling kernels once (about 20 s; cached for later runs) ...
 """
@@ -36,14 +37,28 @@ def _show() -> None:
 
 @contextlib.contextmanager
 def compiling() -> Iterator[None]:
-    """Around a call that may compile a kernel: show the notice if it takes longer than DELAY."""
+    """Around a call that may compile a kernel: show the notice if numba compiles for longer than DELAY.
+
+    The delay counts from numba's ``numba:compile`` event, which a load from the disk cache never
+    fires: a warm run whose first call is slow (a busy machine, a cold file cache) prints nothing."""
     if not _state["enabled"] or _state["shown"]:
         yield
         return
+    from numba.core import event
+
     timer = threading.Timer(DELAY, _show)
     timer.daemon = True
-    timer.start()
+
+    class Started(event.Listener):
+        def on_start(self, ev: Any) -> None:
+            if not timer.is_alive() and not timer.finished.is_set():     # once, at the first compilation
+                timer.start()
+
+        def on_end(self, ev: Any) -> None:
+            pass
+
     try:
-        yield
+        with event.install_listener("numba:compile", Started()):
+            yield
     finally:
         timer.cancel()
