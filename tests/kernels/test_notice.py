@@ -77,3 +77,10 @@ def test_disabled_it_never_prints(monkeypatch):
     with notice.compiling(), event.trigger_event("numba:compile", data={}):
         pass
     assert not notice._state["shown"]
+
+
+def test_a_command_enables_it_for_its_own_run_only(monkeypatch):
+    monkeypatch.setattr(notice, "_state", {"enabled": False, "shown": False, "seconds": None, "stream": None})
+    with notice.enabled(seconds=15):
+        assert notice._state["enabled"]
+    assert not notice._state["enabled"]        # main() called again in the same process: off

@@ -41,9 +41,8 @@ def run(args):
     params = arm_parameters(",".join(args.param), "--param") if args.param else None
     payload = parse_payload(args.payload) if args.payload else None
     check_folder(args.out)
-    notice.enable(seconds=LECTURE_COMPILE_SECONDS)
     check_writable([os.path.join(args.out, name) for name in FILES + control_lecture.FILES], args.force)
-    with staged(args.out, args.force) as stage:
+    with notice.enabled(seconds=LECTURE_COMPILE_SECONDS), staged(args.out, args.force) as stage:
         text = run_lecture(stage, force=True, params=params, payload=payload)
     # the text names the files where they were written; they now lie in --out
     print(text.replace(stage, args.out.rstrip(os.sep) or os.sep))

@@ -26,6 +26,18 @@ def enable(seconds: float | None = None, stream: TextIO | None = None) -> None:
     _state.update(enabled=True, seconds=seconds, stream=stream)
 
 
+@contextlib.contextmanager
+def enabled(seconds: float | None = None, stream: TextIO | None = None) -> Iterator[None]:
+    """:func:`enable` for the duration of one command: a process that runs several (a test session calling
+    ``nedyn.cli.main``) does not keep it on for the next."""
+    before = {key: _state[key] for key in ("enabled", "seconds", "stream")}
+    enable(seconds, stream)
+    try:
+        yield
+    finally:
+        _state.update(before)
+
+
 def _show() -> None:
     if _state["shown"]:
         return
