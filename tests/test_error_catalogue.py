@@ -8,6 +8,7 @@ import warnings
 
 import numpy as np
 import pytest
+import sympy
 
 import nedyn
 from nedyn import Body, DHLink, ModelError, ModelWarning, Robot
@@ -150,6 +151,12 @@ case("urdf-merged-link-inertia")(lambda tmp: nedyn.from_urdf(ARM.format(
 case("expression-code")(lambda tmp: parse_expression("__import__('os').system('x')", {}))
 case("expression-huge-power")(lambda tmp: parse_expression("9**9**9**9", {}))
 case("expression-attribute")(lambda tmp: parse_expression("(1).real", {}))
+_LECTURE = {name: sympy.Symbol(name) for name in "m1 m2 l1 l2 lc1 lc2 I1 I2 g theta1 theta2".split()}
+case("expression-too-many-terms")(lambda tmp: parse_expression("(m1+m2+l1+l2+lc1+lc2+I1+I2+g)**64", _LECTURE))
+case("expression-combined-exponent")(lambda tmp: parse_expression("(((theta2+1)**64)**64)**64", _LECTURE))
+case("expression-nested-functions")(lambda tmp: parse_expression("exp(exp(exp(exp(exp(exp(1))))))", {}))
+case("expression-huge-number")(lambda tmp: parse_expression("exp(exp(exp(exp(1))))", {}))
+case("expression-common-denominator")(lambda tmp: parse_expression("tan(theta1 + theta2 + theta1*theta2)**2", _LECTURE))
 
 
 # --- identification ----------------------------------------------------------------------------------------
@@ -352,6 +359,18 @@ case("cli-calibrate-angles-option")(lambda tmp: main(["calibrate", "2r", "--simu
 case("cli-empty-payload")(lambda tmp: main(["loads", "2r", "--trajectory", _cycle(tmp, np.arange(50) * 0.01),
                                             "--payload", "", "--out", str(tmp / "o.csv")]))
 case("cli-check-code")(lambda tmp: main(["check", "--term", "M[0,0]", "--expr", "__import__('os').getcwd()"]))
+case("cli-check-too-large")(lambda tmp: main(["check", "--term", "H11", "--expr", "(m1+m2+l1+l2+lc1+lc2+I1+I2+g)**64"]))
+
+
+def _loads_of(tmp, header):
+    width = header.count(",") + 1
+    (tmp / "t.csv").write_text(header + "\n" + "\n".join(",".join([f"{k * 0.01:g}"] + ["0"] * (width - 1))
+                                                        for k in range(30)) + "\n")
+    return main(["loads", "2r", "--trajectory", str(tmp / "t.csv"), "--out", str(tmp / "o.csv")])
+
+
+case("cli-loads-degree-column-misnamed")(lambda tmp: _loads_of(tmp, "t,q1,q2,qd1_deg,qd2_deg"))
+case("cli-loads-rad-and-degree-columns")(lambda tmp: _loads_of(tmp, "t,q1,q1_deg,q2"))
 
 
 

@@ -54,9 +54,7 @@ def test_every_latex_line_typesets(derivations, name):
     rows = equation_lines(latex)
     assert len(rows) > 3 * eom.n
     render(rows)
-    standalone = eom.latex(steps=steps, standalone=True)
-    assert equation_lines(standalone) and len(equation_lines(standalone)) == len(rows)
-    render(equation_lines(standalone))
+    # the standalone document is for TeX (bmatrix, long rows broken): tests/symbolic/test_latex_document.py
     blocks = re.findall(r"```math\n(.*?)\n```", eom.markdown(steps=steps), re.S)
     assert len(blocks) == len(rows)
     render(blocks)
@@ -88,7 +86,8 @@ def test_torques_grouped_as_the_lecture_writes_them(derivations):
 
 
 def test_grouping_loses_nothing(derivations):
-    from nedyn.symbolic.algebra import normal_form, rate_terms, to_normal_trig
+    from nedyn.symbolic.algebra import rate_terms
+    from nedyn.symbolic.forms import normal_form, to_normal_trig
 
     for eom in derivations.values():
         j = eom.joints
