@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any, cast
 
@@ -18,6 +19,7 @@ from numpy.typing import ArrayLike, NDArray
 from nedyn.errors import ModelError
 from nedyn.model.body import Body, Frame
 from nedyn.model.compiled import COLUMNS, N_COLS, CompiledModel, joint_kind
+from nedyn.model.locking import locked_bodies
 from nedyn.model.spatial import combine_rigid, is_symbolic
 from nedyn.model.values import array as _array
 from nedyn.model.values import refuse_non_numbers
@@ -153,6 +155,18 @@ class Robot:
     def replace(self, **changes: Any) -> Robot:
         """A copy with fields changed, e.g. ``robot.replace(gravity=(0, 0, 0))``."""
         return dataclasses.replace(self, **changes)
+
+    def locked(self, values: Mapping[str, float]) -> Robot:
+        """The model with the joints of ``values`` fixed at those values (rad, m): their bodies merged into
+        their parents, every frame kept (the locked bodies' own frames too, by their names).
+
+        ``robot.locked({"panda_finger_joint1": 0.04, "panda_finger_joint2": 0.04})`` is the Panda's arm
+        with its fingers open, for a log that has no finger joints.  The remaining joints keep their
+        order, limits and friction; a name the model lacks, or a value outside the joint's limits, is a
+        :class:`nedyn.ModelError` (see :mod:`nedyn.model.locking`).
+        """
+        bodies, frames = locked_bodies(self.bodies, self.frames, values, self.name)
+        return self.replace(bodies=bodies, frames=frames)
 
     @refuses(link="frame")
     def with_payload(self, mass: float, com: ArrayLike, inertia: ArrayLike | None = None,

@@ -1,0 +1,84 @@
+"""robot.locked(): joints fixed at values, against Pinocchio's buildReducedModel and against the full model there."""
+
+import numpy as np
+import pytest
+from conftest import pin_config, urdf_path
+
+import nedyn
+
+pin = pytest.importorskip("pinocchio")
+
+FINGERS = {"panda_finger_joint1": 0.031, "panda_finger_joint2": 0.012}      # two different openings
+
+
+@pytest.fixture(scope="module")
+def panda():
+    return nedyn.from_urdf(urdf_path("panda")).with_joint_params(viscous=0.0, coulomb=0.0)
+
+
+def test_locked_fingers_match_pinocchios_reduced_model(panda, rng):
+    arm = panda.locked(FINGERS)
+    assert arm.n == 7 and arm.joint_names == panda.joint_names[:7] and arm.tips == ["panda_link7"]
+    model = pin.buildModelFromUrdf(urdf_path("panda"))
+    q_ref = pin.neutral(model)
+    for name, value in FINGERS.items():
+        q_ref[model.joints[model.getJointId(name)].idx_q] = value
+    reduced = pin.buildReducedModel(model, [model.getJointId(n) for n in FINGERS], q_ref)
+    data = reduced.createData()
+    q, qd, qdd = (rng.uniform(-1.5, 1.5, (20, 7)) for _ in range(3))
+    q[:, 3] = rng.uniform(-3.0, -0.1, 20)          # inside joint 4's limits (as any would do: rnea has none)
+    tau = nedyn.inverse_dynamics(arm, q, qd, qdd)
+    M = nedyn.mass_matrix(arm, q)
+    for k in range(20):
+        expected = pin.rnea(reduced, data, q[k], qd[k], qdd[k])
+        np.testing.assert_allclose(tau[k], expected, rtol=0, atol=1e-10 * np.abs(expected).max())
+        np.testing.assert_allclose(M[k], pin.crba(reduced, data, q[k]), rtol=0, atol=1e-11)
+    # the fingers' frames stay where they were, now fixed to the hand's body
+    pin.framesForwardKinematics(reduced, data, q[0])
+    for name in ("panda_leftfinger", "panda_rightfinger", "panda_hand_tcp"):
+        np.testing.assert_allclose(nedyn.frame_pose(arm, q[0], name),
+                                   data.oMf[reduced.getFrameId(name)].homogeneous, rtol=0, atol=1e-12)
+
+
+def test_locked_model_equals_the_full_model_at_the_locked_values(panda, rng):
+    arm = panda.locked(FINGERS)
+    q, qd, qdd = (rng.uniform(-1.5, 1.5, (10, 7)) for _ in range(3))
+    q[:, 3] = rng.uniform(-3.0, -0.1, 10)
+    full = [np.column_stack([x, np.tile(v, (10, 1))]) for x, v in
+            ((q, list(FINGERS.values())), (qd, [0.0, 0.0]), (qdd, [0.0, 0.0]))]
+    tau_full = nedyn.inverse_dynamics(panda, *full)
+    np.testing.assert_allclose(nedyn.inverse_dynamics(arm, q, qd, qdd), tau_full[:, :7], rtol=0, atol=1e-11)
+    np.testing.assert_allclose(nedyn.gravity_torques(arm, q), nedyn.gravity_torques(panda, full[0])[:, :7],
+                               rtol=0, atol=1e-11)
+    # the total mass is kept (the fingers ride on link 7), and a payload on a finger's frame lands the same
+    assert sum(b.mass for b in arm.bodies) == pytest.approx(sum(b.mass for b in panda.bodies), rel=1e-14)
+    loaded_full = panda.with_payload(0.4, (0.0, 0.01, 0.02), frame="panda_leftfinger")
+    loaded_arm = arm.with_payload(0.4, (0.0, 0.01, 0.02), frame="panda_leftfinger")
+    np.testing.assert_allclose(nedyn.inverse_dynamics(loaded_arm, q, qd, qdd),
+                               nedyn.inverse_dynamics(loaded_full, *full)[:, :7], rtol=0, atol=1e-11)
+
+
+def test_a_locked_revolute_joint_mid_chain(rng):
+    """Locking the UR5's elbow at 0.7 rad: the forearm becomes part of the upper arm, the wrist hangs from it."""
+    ur5 = nedyn.from_urdf(urdf_path("ur5")).with_joint_params(viscous=0.0, coulomb=0.0)
+    four = ur5.locked({"elbow_joint": 0.7, "wrist_3_joint": -0.4})
+    assert four.joint_names == ["shoulder_pan_joint", "shoulder_lift_joint", "wrist_1_joint", "wrist_2_joint"]
+    q, qd, qdd = (rng.uniform(-2, 2, (10, 4)) for _ in range(3))
+    fill = [np.insert(x, 2, v, axis=1) for x, v in ((q, 0.7), (qd, 0.0), (qdd, 0.0))]
+    fill = [np.column_stack([x, np.full(10, v)]) for x, v in zip(fill, (-0.4, 0.0, 0.0), strict=True)]
+    tau = nedyn.inverse_dynamics(ur5, *fill)
+    np.testing.assert_allclose(nedyn.inverse_dynamics(four, q, qd, qdd), tau[:, [0, 1, 3, 4]], rtol=0, atol=1e-10)
+    np.testing.assert_allclose(nedyn.frame_pose(four, q, "tool0"), nedyn.frame_pose(ur5, fill[0], "tool0"),
+                               rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("values, message", [
+    ({"panda_finger_joint9": 0.01}, "lock: robot 'panda' has no joint 'panda_finger_joint9' (joints: panda_joint1"),
+    ({"panda_finger_joint1": 0.2}, "lock: joint 'panda_finger_joint1' at 0.2 m is outside its limits [0, 0.04] m"),
+    ({"panda_finger_joint1": "0.01"}, "lock: joint 'panda_finger_joint1': expected a number (rad or m), got '0.01'"),
+    ({"panda_finger_joint1": float("nan")}, "lock: joint 'panda_finger_joint1' at nan m is outside its limits"),
+])
+def test_bad_locks_name_the_joint(panda, values, message):
+    with pytest.raises(nedyn.ModelError) as info:
+        panda.locked(values)
+    assert message in str(info.value)
