@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from conftest import pin_config, urdf_path
+from conftest import urdf_path
 
 import nedyn
 
