@@ -45,7 +45,7 @@ _EXPORTS = {
                     "torque_profile"),
     ".identification": ("BaseParameters", "FourierTrajectory", "IdentificationWarning", "LoadData", "PayloadEstimate",
                         "base_parameters", "excitation_trajectory", "identify_payload", "inertial_parameters",
-                        "load_data_inertia", "regressor"),
+                        "load_data_inertia", "parse_load_data", "regressor"),
 }
 _WHERE = {name: module for module, names in _EXPORTS.items() for name in names}
 _SUBPACKAGES = ("model", "kernels", "dynamics", "logs", "design", "identification", "simulation", "symbolic",

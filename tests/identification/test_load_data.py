@@ -88,7 +88,8 @@ def test_kuka_hand_worked_box():
     for key, value in expected.items():
         assert f[key] == pytest.approx(value, rel=1e-12, abs=1e-12), key
     line = load_data("kuka", m, [0.010, 0.020, 0.150], inertia).text().splitlines()[-1]
-    assert line == "LOAD_DATA[1]={M 4,CM {X 10,Y 20,Z 150,A 30,B 20,C 10},J {X 0.004166667,Y 0.01416667,Z 0.01666667}}"
+    # plain decimals: mm to 0.001, degrees to 0.001, kg m^2 to 1e-7 (0.0041666.. -> 0.0041667)
+    assert line == "LOAD_DATA[1]={M 4,CM {X 10,Y 20,Z 150,A 30,B 20,C 10},J {X 0.0041667,Y 0.0141667,Z 0.0166667}}"
     # ABB: the same axes as a quaternion, composed by hand from the three half-angle rotations
     def half(angle, axis):
         return np.concatenate([[np.cos(angle / 2)], np.sin(angle / 2) * np.eye(3)[axis]])
@@ -109,14 +110,15 @@ def test_ur_inertia_order_and_text():
     assert "set_payload(2, [0, 0.01, 0.05])" in text
 
 
-def test_urdf_inertial_is_valid_xml_with_the_exact_numbers():
+def test_urdf_inertial_is_valid_xml_with_the_numbers_to_their_resolution():
     inertia = 0.5 * (CASES["general"] + CASES["general"].T)       # symmetric to the last bit
     root = ET.fromstring(load_data("urdf", 1.5, COM, inertia).text().split("-->", 1)[1])
     assert root.tag == "inertial"
-    np.testing.assert_array_equal([float(x) for x in root.find("origin").get("xyz").split()], COM)
+    np.testing.assert_array_equal([float(x) for x in root.find("origin").get("xyz").split()], COM)   # 1e-6 m
     assert float(root.find("mass").get("value")) == 1.5
     i = root.find("inertia")
-    assert float(i.get("ixy")) == inertia[0, 1] and float(i.get("iyz")) == inertia[1, 2]
+    assert abs(float(i.get("ixy")) - inertia[0, 1]) <= 5e-8 and abs(float(i.get("iyz")) - inertia[1, 2]) <= 5e-8
+    assert i.get("ixy") == "0.0003081"                    # 0.00030807756.. to 1e-7 kg m^2, no exponent
 
 
 def test_bad_payloads_and_vendors():

@@ -153,3 +153,40 @@ def read_motion(path, robot, degrees=False, smoothing=0.1):
             raise CLIError(f"{path}: estimating the rates from q: {exc}") from None
         qd, qdd = (qd_est if qd is None else qd), (qdd_est if qdd is None else qdd)
     return t, q, qd, qdd
+
+
+def load_data_file(text: str, what: str):
+    """(LoadData, path) of ``@FILE`` or ``@FILE,frame=NAME``: a file of any controller's load data (KUKA
+    ``LOAD_DATA``, ABB ``loaddata``/``tooldata``, UR ``set_target_payload``, a URDF ``<inertial>``, nedyn's
+    spec), read by :func:`nedyn.parse_load_data`; ``frame=`` names the frame it is written in when the file
+    does not (nedyn's own files say it in their comment line).  CLIError for anything else."""
+    import dataclasses
+
+    from nedyn.identification.load_data import parse_load_data
+
+    if not text.startswith("@"):
+        raise CLIError(f"{what}: expected @FILE (the load data as a controller shows them), got {text!r}")
+    path, sep, frame = text[1:].partition(",frame=")
+    try:
+        with open(path, encoding="utf-8-sig") as fh:
+            content = fh.read()
+    except OSError as exc:
+        raise CLIError(f"{what}: {path}: cannot read ({exc.strerror})") from None
+    except UnicodeDecodeError:
+        raise CLIError(f"{what}: {path}: not a text file") from None
+    ld = parse_load_data(content, source=path)
+    if sep:
+        ld = dataclasses.replace(ld, frame=int(frame) if frame.lstrip("-").isdigit() else frame)
+    return ld, path
+
+
+def payload_arguments(text: str, what: str) -> dict:
+    """``Robot.with_payload``'s arguments from a payload spec (``m=..,com=..``, :func:`nedyn.parse_payload`) or
+    from ``@FILE[,frame=NAME]`` holding any controller's load data (:func:`load_data_file`)."""
+    from nedyn.identification.load_data import load_data_inertia
+
+    if not text.startswith("@"):
+        return parse_payload(text, what)
+    ld, _ = load_data_file(text, what)
+    mass, com, inertia = load_data_inertia(ld)
+    return dict(mass=mass, com=com, inertia=inertia, frame=ld.frame)

@@ -21,6 +21,7 @@ from nedyn.cli.common import (
     check_folder,
     option,
     parse_vector,
+    payload_arguments,
     robot_from_args,
 )
 from nedyn.cli.staging import staged
@@ -87,7 +88,11 @@ def register(sub):
     p.add_argument("--hold", type=float, default=0.0, metavar="SECONDS",
                    help="time simulated after the motion, holding the goal (s; default 0: the run is --duration long)")
     p.add_argument("--payload", default=None, metavar="SPEC", help="load on the real arm, " + PAYLOAD_HELP)
-    p.add_argument("--model-payload", default=None, metavar="SPEC", help="load the controller's model knows")
+    p.add_argument("--model-payload", default=None, metavar="SPEC",
+                   help="load the controller's model knows: a SPEC as --payload, or @FILE[,frame=NAME] holding any "
+                        "controller's load data (KUKA LOAD_DATA, ABB loaddata/tooldata, UR set_target_payload, a "
+                        "URDF <inertial>, nedyn's spec); frame= the frame the file is written in when it does not "
+                        "say (default the last body)")
     p.add_argument("--controller", choices=("computed-torque", "pd-gravity"), default="computed-torque")
     p.add_argument("--kp", type=float, default=100.0, help="position gain (default 100)")
     p.add_argument("--kd", type=float, default=20.0, help="velocity gain (default 20)")
@@ -198,7 +203,8 @@ def run_control(args):
     goal = parse_vector(args.to, "--to", robot.n) * scale
     start = parse_vector(args.q_start, "--from", robot.n) * scale if args.q_start else np.zeros(robot.n)
     plant = robot.with_payload(**parse_payload(args.payload)) if args.payload else robot
-    model = robot.with_payload(**parse_payload(args.model_payload, "--model-payload")) if args.model_payload else robot
+    model = (robot.with_payload(**payload_arguments(args.model_payload, "--model-payload")) if args.model_payload
+             else robot)
     kind = ComputedTorque if args.controller == "computed-torque" else PDGravity
     controller = kind(model, args.kp, args.kd)
     paths = _outputs(args.out, ("control.csv", "tracking.png", "torques.png", "animation.gif"), args.force,

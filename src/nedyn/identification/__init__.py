@@ -5,16 +5,16 @@
 * :func:`excitation_trajectory`: a periodic motion that excites a payload well.
 * :func:`identify_payload`: a load's mass, centre of mass and inertia from logged q and tau.
 * :func:`load_data`, :meth:`PayloadEstimate.to_load_data`, :func:`load_data_inertia`: a payload as
-  KUKA, ABB, UR, URDF or nedyn load data, and back.
+  KUKA, ABB, UR, URDF or nedyn load data, and back; :func:`parse_load_data`: a controller's text read in.
 """
 
 from nedyn.identification.base_parameters import BaseParameters, base_parameters
 from nedyn.identification.estimate import PayloadEstimate
 from nedyn.identification.excitation import FourierTrajectory, excitation_trajectory
-from nedyn.identification.load_data import LoadData, load_data, load_data_inertia
+from nedyn.identification.load_data import LoadData, load_data, load_data_inertia, parse_load_data
 from nedyn.identification.payload import IdentificationWarning, identify_payload
 from nedyn.identification.regressor import inertial_parameters, parameter_names, regressor
 
 __all__ = ["BaseParameters", "FourierTrajectory", "IdentificationWarning", "LoadData", "PayloadEstimate",
            "base_parameters", "excitation_trajectory", "identify_payload", "inertial_parameters", "load_data",
-           "load_data_inertia", "parameter_names", "regressor"]
+           "load_data_inertia", "parameter_names", "parse_load_data", "regressor"]

@@ -17,6 +17,10 @@ carrying it (the flange, ``tool0``).  Controllers want it in their own terms
 * ``"nedyn"`` -- the ``--payload`` spec ``m=..,com=..,inertia=Ixx,Iyy,Izz,Ixy,Ixz,Iyz,frame=F``, which
   ``nedyn control --model-payload @FILE`` reads.
 
+:meth:`LoadData.text` writes each in the controller's syntax, numbers in plain decimals at fixed
+resolutions, and :func:`parse_load_data` reads any of them back (an ABB ``tooldata``'s ``tload``
+and UR's older ``set_payload`` too): see :mod:`nedyn.identification.vendor_text`.
+
 Principal axes (:func:`principal_axes`) are labelled and signed so that the rotation from F to
 them is the smallest possible (largest trace of R, a proper rotation): a payload whose inertia
 is diagonal in F gets A = B = C = 0 and aom = [1, 0, 0, 0] whatever its moments, and repeated
@@ -32,6 +36,9 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
+from nedyn.errors import ModelError
+from nedyn.identification import vendor_text
 
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike, NDArray
@@ -53,16 +60,23 @@ class LoadData:
         The frame the centre of mass and the inertia's axes are given in (an int: a body index).
     note : str
         Said in the text's comment (e.g. quantities completed rather than measured).
+    std : dict or None
+        The standard deviation of each field, in the field's own units (kg; mm or m; degrees for
+        ``A B C`` and for ``aom``, given as the spread of the principal axes' turn about F's x, y,
+        z; kg m^2), from an estimate's covariance (:meth:`PayloadEstimate.to_load_data`); None
+        for load data not estimated.
     """
 
     vendor: str
     fields: dict[str, Any] = field(default_factory=dict)
     frame: int | str | None = None
     note: str = ""
+    std: dict[str, Any] | None = None
 
     def text(self) -> str:
-        """The load data in the controller's own syntax (with a comment line saying what it is)."""
-        return _TEXT[self.vendor](self.fields, _comment(self))
+        """The load data in the controller's own syntax (with a comment line saying what it is), numbers in
+        plain decimals at the resolutions of :mod:`nedyn.identification.vendor_text`."""
+        return vendor_text.WRITERS[self.vendor](self.fields, _comment(self))
 
 
 # --- rotations -----------------------------------------------------------------------------------
@@ -103,7 +117,7 @@ def quaternion_matrix(q):
 
     q = np.asarray(q, dtype=float)
     norm = np.linalg.norm(q)
-    if not abs(norm - 1.0) < 1e-6:
+    if not abs(norm - 1.0) < 1e-5:          # six written decimals per component keep the norm within 2e-6
         raise ValueError(f"aom: a unit quaternion is needed, got {q.tolist()} (norm {norm:.6g})")
     return Rotation.from_quat([q[1], q[2], q[3], q[0]] / norm).as_matrix()
 
@@ -216,12 +230,17 @@ def load_data(vendor: str, mass: float, com: ArrayLike, inertia: ArrayLike, fram
     return LoadData(vendor=vendor, fields=fields, frame=frame, note=note)
 
 
-def load_data_inertia(load_data: LoadData) -> tuple[float, NDArray[np.float64], NDArray[np.float64]]:
+def load_data_inertia(load_data: LoadData | str) -> tuple[float, NDArray[np.float64], NDArray[np.float64]]:
     """(mass kg, com (3,) m, inertia (3, 3) kg m^2 about the centre of mass) of vendor load data, in its frame.
 
     The inverse of :func:`load_data` (and of :meth:`PayloadEstimate.to_load_data`): enter a
     controller's load data into nedyn, e.g. ``robot.with_payload(*load_data_inertia(ld), frame=ld.frame)``.
+    ``load_data`` may be the controller's text itself (read by :func:`parse_load_data`).
     """
+    if isinstance(load_data, str):
+        load_data = parse_load_data(load_data)
+    if not isinstance(load_data, LoadData):
+        raise ValueError(f"load_data: expected a nedyn.LoadData or a vendor's text, got {type(load_data).__name__}")
     f, vendor = load_data.fields, load_data.vendor
     if vendor == "kuka":
         R = _rz(np.radians(f["A"])) @ _ry(np.radians(f["B"])) @ _rx(np.radians(f["C"]))
@@ -241,59 +260,45 @@ def load_data_inertia(load_data: LoadData) -> tuple[float, NDArray[np.float64], 
     raise ValueError(f"load data: unknown vendor {vendor!r} (expected one of {', '.join(VENDORS)})")
 
 
-# --- text ------------------------------------------------------------------------------------------
-def _num(x, digits=7):
-    """A number as a controller reads it: up to ``digits`` significant digits, no '-0'."""
-    text = f"{float(x) + 0.0:.{digits}G}"
-    return "0" if float(text) == 0 else text
-
-
-def _exact(x):
-    return repr(float(x) + 0.0)
-
-
+# --- text ---------------------------------------------------------------------------------------------
 def _comment(ld):
-    where = f" in frame '{ld.frame}'" if ld.frame else ""
+    where = f" in frame '{ld.frame}'" if ld.frame not in (None, "") else ""
     return f"payload from nedyn{where}" + (f"; {ld.note}" if ld.note else "")
 
 
-def _kuka(f, comment):
-    cm = ",".join(f"{k} {_num(f[k])}" for k in ("X", "Y", "Z", "A", "B", "C"))
-    j = ",".join(f"{k[1]} {_num(f[k])}" for k in ("JX", "JY", "JZ"))
-    return (f"; {comment}: M kg; CM X Y Z mm, A B C deg (principal axes, Z-Y'-X''); J kg m^2 about them\n"
-            f"; use the tool's number as the index\n"
-            f"LOAD_DATA[1]={{M {_num(f['M'])},CM {{{cm}}},J {{{j}}}}}\n")
+def parse_load_data(text: str, vendor: str | None = None, source: str = "load data") -> LoadData:
+    """A controller's load data read from its own text: KUKA ``LOAD_DATA``, ABB ``loaddata`` or ``tooldata``
+    (its ``tload``), UR ``set_target_payload`` / ``set_payload``, a URDF ``<inertial>`` or nedyn's spec.
 
+    Parameters
+    ----------
+    text : str
+        The text (comments allowed; what :meth:`LoadData.text` writes reads back).
+    vendor : {"kuka", "abb", "ur", "urdf", "nedyn"}, optional
+        Default: detected from the syntax.
+    source : str
+        How errors name the text (a file name).
 
-def _vector(values, separator):
-    """``[a,b,c]`` as the controller's language writes a list of numbers."""
-    return "[" + separator.join(_num(x) for x in values) + "]"
+    Returns
+    -------
+    LoadData
+        Fields in the vendor's own names and units; ``frame`` the one nedyn's comment line names
+        (else None: the caller knows which frame the controller uses); ``note`` what the text
+        left implicit.
 
-
-def _abb(f, comment):
-    return (f"! {comment}: mass kg, cog mm, aom principal axes (q1..q4), ix iy iz kg m^2 about them\n"
-            f"PERS loaddata load_nedyn := [{_num(f['mass'])},{_vector(f['cog'], ',')},{_vector(f['aom'], ',')},"
-            f"{_num(f['ix'])},{_num(f['iy'])},{_num(f['iz'])}];\n")
-
-
-def _ur(f, comment):
-    return (f"# {comment}: mass kg, cog m, inertia [Ixx, Iyy, Izz, Ixy, Ixz, Iyz] kg m^2 about the cog, "
-            "tool flange axes\n"
-            f"set_target_payload({_num(f['mass'])}, {_vector(f['cog'], ', ')}, {_vector(f['inertia'], ', ')})\n"
-            f"# software without set_target_payload: set_payload({_num(f['mass'])}, {_vector(f['cog'], ', ')})\n")
-
-
-def _urdf(f, comment):
-    xyz, rpy = (" ".join(_exact(x) for x in f[k]) for k in ("xyz", "rpy"))
-    inertia = " ".join(f'{k}="{_exact(f[k])}"' for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"))
-    return (f"<!-- {comment} -->\n<inertial>\n  <origin xyz=\"{xyz}\" rpy=\"{rpy}\"/>\n"
-            f"  <mass value=\"{_exact(f['mass'])}\"/>\n  <inertia {inertia}/>\n</inertial>\n")
-
-
-def _nedyn(f, comment):
-    spec = (f"m={_exact(f['m'])},com={','.join(_exact(x) for x in f['com'])},"
-            f"inertia={','.join(_exact(x) for x in f['inertia'])}" + (f",frame={f['frame']}" if f.get("frame") else ""))
-    return f"# {comment}; nedyn control --model-payload @FILE\n{spec}\n"
-
-
-_TEXT = dict(kuka=_kuka, abb=_abb, ur=_ur, urdf=_urdf, nedyn=_nedyn)
+    Raises
+    ------
+    nedyn.ModelError
+        Text in no known syntax, or a field missing or not a number: ``source:line: VENDOR: field NAME: ...``.
+    """
+    found = vendor_text.detect(text) if vendor is None else vendor
+    if found is None:
+        raise ModelError(f"{source}:1: not load data in a known syntax (KUKA LOAD_DATA, ABB loaddata/tooldata, "
+                         "UR set_target_payload, a URDF <inertial>, a nedyn spec m=..,com=..)")
+    if found not in VENDORS:
+        raise ValueError(f"vendor: expected one of {', '.join(VENDORS)}, got {found!r}")
+    fields, note = vendor_text.read(text, found, source)
+    frame = vendor_text.frame_of(text)
+    if found == "nedyn" and fields.get("frame") is not None:
+        frame = fields["frame"]
+    return LoadData(vendor=found, fields=fields, frame=frame, note=note)
