@@ -78,22 +78,30 @@ def test_ur_rtde_recording(tmp_path):
     q, qd, tau = rng.normal(size=(3, N, 6))
     path = _rtde(tmp_path / "robot_data.csv", t, q, qd, tau)
     for fmt in ("ur-rtde", None):            # named, or recognised by its header
-        log = nedyn.read_log(path, robot=ur5, format=fmt)
+        # target_moment is the controller's model torque: only when asked for, and said so
+        with pytest.raises(DataFileError, match="target_moment_\\* is the controller's model torque"):
+            nedyn.read_log(path, robot=ur5, format=fmt)
+        log = nedyn.read_log(path, robot=ur5, format=fmt, torque_source="model")
         np.testing.assert_array_equal(log.t, t)
         np.testing.assert_array_equal(log.q, q)
         np.testing.assert_array_equal(log.qd, qd)
-        np.testing.assert_array_equal(log.tau, tau)          # target_moment, as nothing better is recorded
+        np.testing.assert_array_equal(log.tau, tau)
         assert log.joint_names == tuple(ur5.joint_names) and "target_moment_*" in log.notes[0]
+        assert log.torque_source == "model" and "MODEL torque" in log.notes[-1]
     # measured torques are preferred when recorded
     path = _rtde(tmp_path / "new.csv", t, q, qd, tau, RTDE_VECTORS + ("actual_current_as_torque",))
-    np.testing.assert_array_equal(nedyn.read_log(path, format="ur-rtde").tau, tau + 0.5)
-    # currents alone are not torques
+    log = nedyn.read_log(path, format="ur-rtde")
+    np.testing.assert_array_equal(log.tau, tau + 0.5)
+    assert log.torque_source == "measured"
+    # currents alone are not torques, mapped explicitly or not ...
     path = _rtde(tmp_path / "amps.csv", t, q, qd, tau, ("actual_q", "actual_qd", "actual_current"))
-    with pytest.raises(DataFileError, match="actual_current_\\* are motor currents in A"):
-        nedyn.read_log(path, format="ur-rtde")
-    # ... unless the user maps them explicitly
-    log = nedyn.read_log(path, format="ur-rtde", columns={"tau": "actual_current_*"})
-    np.testing.assert_array_equal(log.tau, tau / 10)
+    for columns in (None, {"tau": "actual_current_*"}):
+        with pytest.raises(DataFileError, match="actual_current_\\* are motor currents in A: give each joint's"):
+            nedyn.read_log(path, format="ur-rtde", columns=columns)
+    # ... until their torque constants are given (N m per A at the joint)
+    log = nedyn.read_log(path, format="ur-rtde", columns={"tau": "actual_current_*"}, torque_constant=10.0)
+    np.testing.assert_allclose(log.tau, tau, rtol=1e-15)
+    assert log.torque_source == "current"
     # an RTDE file is six joints numbered from 0: a two-joint robot is refused, naming the first extra column
     with pytest.raises(DataFileError,
                        match=r"column 'actual_q_2': robot .* has 2 joints \('actual_q_0'\.\.'actual_q_1'\)"):

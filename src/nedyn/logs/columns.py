@@ -48,7 +48,8 @@ def name_order(names: Sequence[str], robot: Robot, what: str, extra_ok: bool = F
     missing = [j for j in robot.joint_names if j not in names]
     if missing:
         raise DataFileError(f"{what}: has no joint '{missing[0]}' of robot '{robot.name}' "
-                            f"(the log's joints: {', '.join(names)})")
+                            f"(the log's joints: {', '.join(names)}); a joint that does not carry the load can be "
+                            "locked at its value: lock={NAME: VALUE} / --lock NAME=VALUE")
     unknown = [j for j in names if j not in robot.joint_names]
     if unknown and not extra_ok:
         raise DataFileError(f"{what}: joint '{unknown[0]}' is not a joint of robot '{robot.name}' "
@@ -148,5 +149,6 @@ def _by_robot(path, header, quantity, spec, found, base, robot):
     for joint, name in enumerate(robot.joint_names):
         if joint not in slots:
             raise DataFileError(f"{path}:1: missing column {_expected(quantity, spec, joint + base, name)} "
-                                f"for joint {joint + 1} of {robot.n}")
+                                f"for joint {joint + 1} of {robot.n} (a joint that does not carry the load can be "
+                                "locked at its value: --lock NAME=VALUE)")
     return [slots[j] for j in range(robot.n)], list(robot.joint_names)

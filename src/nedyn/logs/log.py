@@ -40,7 +40,18 @@ class Log:
     resampling : dict or None
         Set by :meth:`resample`: ``rate`` (Hz), ``max_shift`` and ``rms_shift`` (s, how far
         the original stamps lay from the grid), ``step`` (median original step, s),
-        ``largest_gap`` (s), ``sorted`` and ``dropped`` (stamps out of order, repeated).
+        ``largest_gap`` (s), ``sorted`` and ``dropped`` (stamps out of order, repeated), ``cut``
+        (grid points before and after the log's stamps, left out).
+    torque_source : {"measured", "current", "model"}
+        What ``tau`` is: a measured joint torque, motor currents turned into torques with torque
+        constants (:mod:`nedyn.logs.torques`), or the controller's own model torque (which holds
+        the payload the controller is configured with: read only with ``torque_source="model"``).
+    wrench : ndarray (N, 6) or None
+        A wrist force/torque sensor's force (N) then moment (N m), when the log has one.
+    wrench_axes : {"sensor", "world"}
+        The axes ``wrench`` is given in: the sensor's own, or the robot's base (UR's ``actual_TCP_force``).
+    wrench_frame : str or None
+        The frame the source names for the wrench (a WrenchStamped's ``frame_id``; ``"TCP"`` for RTDE).
     """
 
     t: np.ndarray
@@ -52,6 +63,10 @@ class Log:
     source: str = ""
     notes: tuple[str, ...] = ()
     resampling: dict[str, Any] | None = None
+    torque_source: str = "measured"
+    wrench: np.ndarray | None = None
+    wrench_axes: str = "sensor"
+    wrench_frame: str | None = None
 
     @property
     def n(self) -> int:
@@ -61,13 +76,22 @@ class Log:
         """{"q": q, "qd": qd, "qdd": qdd, "tau": tau} (None where absent)."""
         return {name: getattr(self, name) for name in QUANTITIES}
 
+    def take(self, keep: ArrayLike) -> Log:
+        """A copy with only the samples ``keep`` (a boolean mask or indices over the samples)."""
+        index = np.asarray(keep)
+        arrays: dict[str, Any] = {k: None if v is None else v[index]
+                                  for k, v in {**self.arrays(), "wrench": self.wrench}.items()}
+        return replace(self, t=np.asarray(self.t)[index], **arrays)
+
     def resample(self, rate: float | None = None, t: ArrayLike | None = None) -> Log:
         """A copy on a uniform grid of ``rate`` Hz from the first stamp (or on the stamps ``t``).
 
         Stamps out of order are sorted and repeated stamps dropped first.  Positions, velocities
         and accelerations are interpolated by cubic splines (smooth signals, whose derivatives
         the identification estimates next), torques linearly (noisy signals a spline would make
-        ring).  ``resampling`` and ``notes`` say how far the stamps were moved.
+        ring), a wrench linearly.  ``resampling`` and ``notes`` say how far the stamps were moved.
+        Stamps ``t`` beyond the log's first or last stamp are left out (the common span of the two
+        time bases; nothing is extrapolated), and counted in ``resampling["cut"]``.
         """
         from nedyn.logs.resample import resample_log
 
