@@ -30,16 +30,27 @@ def sorted_unique(t, arrays):
     return ts[keep], {k: (None if v is None else v[idx]) for k, v in arrays.items()}, moved, int(t.size - idx.size)
 
 
+def common_span(grid, ts):
+    """(the part of ``grid`` inside the stamps ``ts``, points cut before, points cut after): no extrapolation.
+
+    The one rule for two time bases (another log's grid, an aligned run): what lies beyond a log's
+    first or last stamp is left out, within a slack of 1e-9 of the stamps' magnitude."""
+    slack = 1e-9 * max(1.0, abs(ts[-1]))
+    inside = (grid >= ts[0] - slack) & (grid <= ts[-1] + slack)
+    before, after = int(np.count_nonzero(grid < ts[0] - slack)), int(np.count_nonzero(grid > ts[-1] + slack))
+    return np.clip(grid[inside], ts[0], ts[-1]), before, after
+
+
 def _grid(ts, rate, t):
     if t is not None:
         grid = np.asarray(t, dtype=float)
         if grid.ndim != 1 or grid.size < 2 or np.any(np.diff(grid) <= 0):
             raise ValueError("t: expected increasing time stamps (samples,) to resample onto")
-        slack = 1e-9 * max(1.0, abs(ts[-1]))
-        if grid[0] < ts[0] - slack or grid[-1] > ts[-1] + slack:
-            raise ValueError(f"t: the grid [{grid[0]:.6g}, {grid[-1]:.6g}] s reaches beyond the log's stamps "
-                             f"[{ts[0]:.6g}, {ts[-1]:.6g}] s (no extrapolation)")
-        return np.clip(grid, ts[0], ts[-1]), float(1.0 / np.median(np.diff(grid)))
+        kept, before, after = common_span(grid, ts)
+        if kept.size < 2:
+            raise ValueError(f"t: the grid [{grid[0]:.6g}, {grid[-1]:.6g}] s and the log's stamps "
+                             f"[{ts[0]:.6g}, {ts[-1]:.6g}] s have fewer than two points in common (no extrapolation)")
+        return kept, float(1.0 / np.median(np.diff(grid))), (before, after)
     rate = float(rate)
     if not np.isfinite(rate) or rate <= 0:
         raise ValueError(f"resample: the rate must be a positive number of Hz, got {rate!r}")
@@ -47,7 +58,7 @@ def _grid(ts, rate, t):
     if count < 2:
         raise ValueError(f"resample: {rate:g} Hz gives fewer than two samples over the log's "
                          f"{ts[-1] - ts[0]:.6g} s")
-    return ts[0] + np.arange(count) / rate, rate
+    return ts[0] + np.arange(count) / rate, rate, (0, 0)
 
 
 def _shifts(ts, grid):
@@ -65,15 +76,15 @@ def resample_log(log, rate=None, t=None):
 
     if (rate is None) == (t is None):
         raise ValueError("resample: give either rate (Hz) or t (the stamps to resample onto)")
-    ts, arrays, moved, dropped = sorted_unique(np.asarray(log.t, dtype=float), log.arrays())
+    ts, arrays, moved, dropped = sorted_unique(np.asarray(log.t, dtype=float), {**log.arrays(), "wrench": log.wrench})
     if ts.size < 4:
         raise ValueError(f"resample: {ts.size} distinct stamps are too few to interpolate")
-    grid, rate = _grid(ts, rate, t)
+    grid, rate, cut = _grid(ts, rate, t)
     out = {}
     for name, x in arrays.items():
         if x is None:
             out[name] = None
-        elif name == "tau":
+        elif name in ("tau", "wrench"):
             out[name] = np.column_stack([np.interp(grid, ts, x[:, j]) for j in range(x.shape[1])])
         else:
             out[name] = CubicSpline(ts, x, axis=0)(grid)
@@ -82,10 +93,13 @@ def resample_log(log, rate=None, t=None):
     step = float(np.median(dt))
     info = dict(rate=rate, max_shift=float(shift.max()), rms_shift=float(np.sqrt(np.mean(shift ** 2))),
                 step=step, largest_gap=float(dt.max()), sorted=moved, dropped=dropped,
-                samples_in=int(log.t.size), samples_out=int(grid.size))
+                samples_in=int(log.t.size), samples_out=int(grid.size), cut=cut)
     note = (f"resampled {log.t.size} samples onto {grid.size} at {rate:g} Hz (positions and rates by cubic "
             f"splines, torques linearly): stamps moved by up to {1e3 * info['max_shift']:.3g} ms "
             f"(rms {1e3 * info['rms_shift']:.3g} ms; original step {1e3 * step:.3g} ms)")
+    if any(cut):
+        note += (f"; {cut[0]} grid points before and {cut[1]} after the log's stamps [{ts[0]:.6g}, {ts[-1]:.6g}] s "
+                 "left out (the common span; no extrapolation)")
     if moved:
         note += f"; {moved} samples out of order were sorted"
     if dropped:
