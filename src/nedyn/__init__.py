@@ -44,8 +44,9 @@ _EXPORTS = {
     ".simulation": ("ComputedTorque", "PDGravity", "SimulationResult", "quintic", "simulate", "spline",
                     "torque_profile"),
     ".identification": ("BaseParameters", "FourierTrajectory", "IdentificationWarning", "LoadData", "PayloadEstimate",
-                        "base_parameters", "excitation_trajectory", "identify_payload", "inertial_parameters",
-                        "load_data_inertia", "parse_load_data", "regressor"),
+                        "StaticEstimate", "base_parameters", "excitation_trajectory", "identify_payload",
+                        "identify_payload_static", "inertial_parameters", "load_data_inertia",
+                        "parse_load_data", "regressor", "static_poses"),
 }
 _WHERE = {name: module for module, names in _EXPORTS.items() for name in names}
 _SUBPACKAGES = ("model", "kernels", "dynamics", "logs", "design", "identification", "simulation", "symbolic",

@@ -96,17 +96,25 @@ def test_simulated_experiment(tmp_path, capsys):
     assert "bogus" in capsys.readouterr().err
 
 
-def test_uneven_stamps_and_mismatched_unloaded_run(logs, tmp_path, capsys):
-    text = (logs / "positions.csv").read_text().splitlines()
+def _uneven(source, target):
+    text = source.read_text().splitlines()
     cells = text[40].split(",")
     cells[0] = repr(float(cells[0]) + 0.002)
-    uneven = tmp_path / "uneven.csv"
-    uneven.write_text("\n".join(text[:40] + [",".join(cells)] + text[41:]) + "\n")
+    target.write_text("\n".join(text[:40] + [",".join(cells)] + text[41:]) + "\n")
+    return target
+
+
+def test_uneven_stamps_and_an_unloaded_run_on_other_stamps(logs, tmp_path, capsys):
+    uneven = _uneven(logs / "positions.csv", tmp_path / "uneven.csv")
     assert main(["calibrate", "2r", "--log", str(uneven), "--out", str(tmp_path / "x")]) == 2
     assert "uneven time stamps" in capsys.readouterr().err
-    assert main(["calibrate", "2r", "--log", str(logs / "positions.csv"), "--unloaded", str(uneven),
-                 "--out", str(tmp_path / "x")]) == 2
-    assert "time stamps differ" in capsys.readouterr().err
+    # the unloaded run on other stamps is interpolated onto the loaded run's (aligned): no refusal
+    unloaded = _uneven(logs / "unloaded.csv", tmp_path / "uneven_unloaded.csv")
+    out = tmp_path / "aligned"
+    assert main(["calibrate", "2r", "--log", str(logs / "positions.csv"), "--unloaded", str(unloaded),
+                 "--fill", "--vendor", "nedyn", "--out", str(out)]) == 0
+    assert json.loads((out / "payload.json").read_text())["values"]["mass"] == pytest.approx(MASS, rel=2e-3)
+    assert "runs aligned" in (out / "report.md").read_text()
     assert main(["calibrate", "2r", "--log", str(logs / "loaded.csv"), "--frame", "link9",
                  "--out", str(tmp_path / "x")]) == 2
     assert "link9" in capsys.readouterr().err

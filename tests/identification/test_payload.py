@@ -132,7 +132,7 @@ def test_validation_and_report(ur5, tmp_path):
     est = est.validate(ur5, t, q, tau, qd=qd, qdd=qdd)
     assert est.validation["overall"] < 0.02
     text = est.report()
-    assert "Validation on a second trajectory" in text and "| mass |" in text
+    assert "Validation on a second run" in text and "| mass |" in text
     from nedyn.plotting.identification import write_report
 
     paths = write_report(est, str(tmp_path))

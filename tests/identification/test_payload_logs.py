@@ -65,7 +65,7 @@ def test_rtde_recording_identified(ur5, tmp_path):
     t, q, qd, _, tau = experiment.measure(ur5.with_payload(cases.MASS, cases.COM, cases.INERTIA), traj, 500, 0.01,
                                           0.0, np.random.default_rng(2))
     header = (["timestamp"] + [f"actual_q_{j}" for j in range(6)] + [f"actual_qd_{j}" for j in range(6)]
-              + [f"target_moment_{j}" for j in range(6)])
+              + [f"actual_current_as_torque_{j}" for j in range(6)])       # the measured torque (software 5.23+)
     rows = np.column_stack([812.25 + t, q, qd, tau])
     path = tmp_path / "robot_data.csv"
     path.write_text(" ".join(header) + "\n" + "\n".join(" ".join(f"{v:.12g}" for v in r) for r in rows) + "\n")

@@ -10,26 +10,15 @@ import warnings
 import numpy as np
 
 from nedyn import checks
-from nedyn.cli.common import PAYLOAD_HELP, ROBOT_HELP, CLIError, check_folder, option, renamed_option, robot_from_args
+from nedyn.cli.calibrate_args import EPILOG, add_options, parse_columns, parse_lock, parse_torque_constant
+from nedyn.cli.common import CLIError, check_folder, option, robot_from_args
 from nedyn.cli.staging import staged
 from nedyn.io import atomic_write, check_writable, save_figure, write_csv
 from nedyn.model.specs import parse_payload
 
 OUTPUTS = ("report.md", "torques.png", "validation.png", "payload.json")
 SIM_OUTPUTS = ("excitation.csv", "unloaded.csv", "tracking.png")
-VENDORS = ("kuka", "abb", "ur", "urdf", "nedyn")
 POOR_FIT = 3            # exit status of a fit that failed its check (without --accept-poor-fit)
-
-EPILOG = """\
-exit status: 0 done; 2 bad input (one line on stderr, nothing written); 3 the fit failed its
-check: the model does not explain the log (unmodelled friction, no unloaded run, wrong units),
-so report.md, torques.png and payload.json are written to show why, the load data are not;
---accept-poor-fit writes them too and exits 0.
-
-Logs: CSV/TSV/whitespace tables (header t, q1..qn or q_<joint>, tau1..taun, optional qd, qdd;
-other names with --columns q=actual_q_*,tau=target_moment_*), UR RTDE recordings
-(--format ur-rtde, recognised by their header), ROS 2 bags (.mcap, .db3 or the bag folder;
-sensor_msgs/msg/JointState on --topic)."""
 
 
 def register(sub):
@@ -40,82 +29,20 @@ def register(sub):
         formatter_class=argparse.RawDescriptionHelpFormatter, epilog=EPILOG,
         description="Identify the load carried by a body or frame from joint positions and torques: from a log "
                     "(a table, an RTDE recording or a ROS 2 bag; velocities and accelerations estimated from q when "
-                    "not logged), or, with --simulate, from a simulated experiment.  Writes report.md, torques.png "
-                    "and payload.json into --out, and with --vendor the load data a controller takes.")
-    p.add_argument("robot", metavar="ROBOT", help=ROBOT_HELP)
-    p.add_argument("--payload", metavar="SPEC", help="a load already mounted and known (a gripper), part of the "
-                   "model; what is identified comes on top of it. " + PAYLOAD_HELP)
-    src = p.add_mutually_exclusive_group(required=True)
-    src.add_argument("--log", metavar="FILE", help="motion logged with the payload (table, RTDE file or ROS 2 bag)")
-    src.add_argument("--simulate", metavar="SPEC",
-                     help='true payload to simulate, e.g. "m=3,com=0.01,-0.02,0.08,inertia=0.012,0.015,0.008" '
-                          "(as nedyn control's --payload: inertia about the centre of mass, 3 principal "
-                          "values or Ixx,Iyy,Izz,Ixy,Ixz,Iyz; optional frame=NAME)")
-    p.add_argument("--unloaded", metavar="FILE", help="the same motion logged without the payload")
-    p.add_argument("--validate", metavar="FILE", help="a second loaded motion to validate the estimate on")
-    p.add_argument("--validate-unloaded", metavar="FILE", help="that second motion without the payload")
-    p.add_argument("--out", required=True, metavar="DIR", help="output folder")
-    p.add_argument("--frame", metavar="NAME", help="body, joint or frame (name, or 0-based body index) carrying the "
-                                                   "payload; the estimate is given in that frame (default the last "
-                                                   "body)")
-    p.add_argument("--format", choices=("csv", "ur-rtde", "ros2"), help="log format (default: from the file)")
-    p.add_argument("--columns", metavar="MAP", help="log columns by pattern, * the joint's number or name: "
-                                                    "q=actual_q_*,tau=target_moment_*[,qd=..,qdd=..,t=NAME]")
-    p.add_argument("--topic", help="ROS 2 bags: the sensor_msgs/msg/JointState topic (default /joint_states)")
-    p.add_argument("--degrees", action="store_true",
-                   help="the log's revolute joint positions and rates are in degrees (default rad)")
-    p.add_argument("--resample", type=float, metavar="HZ",
-                   help="interpolate jittery, uneven or unsorted stamps onto a uniform grid of HZ")
-    p.add_argument("--friction", action="store_true", help="without --unloaded: identify friction corrections too")
-    p.add_argument("--accept-poor-fit", action="store_true",
-                   help="write the load data and exit 0 even when the fit fails its check")
-    p.add_argument("--vendor", choices=VENDORS, help="also write the load data a controller takes: KUKA LOAD_DATA, "
-                                                     "ABB loaddata, UR set_target_payload, URDF <inertial>, or the "
-                                                     "nedyn payload spec (nedyn control --model-payload @FILE)")
-    p.add_argument("--load-data-frame", metavar="NAME", help="--vendor: frame of the carrying body to give the load "
-                                                             "data in (e.g. tool0, a flange; default: the frame of "
-                                                             "--frame)")
-    p.add_argument("--fill", action="store_true",
-                   help="--vendor: complete the quantities the motion does not determine with the constrained "
-                        "solve's values (harmless where they do not act, e.g. a planar arm's out-of-plane inertia)")
-    p.add_argument("--smoothing", type=float, default=0.1, help="derivative filter window in s (default 0.1)")
-    p.add_argument("--noise", type=float, default=0.02,
-                   help="--simulate: torque noise as a fraction of each joint's rms torque (default 0.02)")
-    p.add_argument("--position-noise", type=float, default=1e-4,
-                   help="--simulate: position noise in rad (default 1e-4)")
-    p.add_argument("--duration", type=float, default=10.0, help="--simulate: excitation length in s (default 10)")
-    p.add_argument("--rate", type=float, default=500.0, help="--simulate: sampling rate in Hz (default 500)")
-    p.add_argument("--seed", type=int, default=0, help="--simulate: seed of the excitation and the noise")
-    p.add_argument("--force", action="store_true", help="overwrite existing output files")
-    renamed_option(p, "--link", "--frame", "nedyn calibrate")
-    renamed_option(p, "--angles", "--degrees", "nedyn calibrate")
+                    "not logged), or, with --simulate, from a simulated experiment.  Writes report.md (a sign-off "
+                    "report), torques.png and payload.json into --out, and with --vendor the load data a "
+                    "controller takes.")
+    add_options(p)
     p.set_defaults(func=run)
 
 
-def parse_columns(text):
-    """``q=actual_q_*,tau=target_moment_*`` -> {"q": "actual_q_*", "tau": "target_moment_*"}; CLIError otherwise."""
-    if text is None:
-        return None
-    out = {}
-    for token in (t.strip() for t in text.split(",") if t.strip()):
-        key, sep, value = (s.strip() for s in token.partition("="))
-        if not sep or not value or key not in ("t", "q", "qd", "qdd", "tau"):
-            raise CLIError(f"--columns: expected KEY=PATTERN pairs with keys t, q, qd, qdd, tau, got {token!r}")
-        if key in out:
-            raise CLIError(f"--columns: {key} given twice")
-        if key != "t" and value.count("*") != 1:
-            raise CLIError(f"--columns: the {key} pattern {value!r} needs one '*' standing for the joint")
-        out[key] = value
-    return out
-
-
-def _read(args, path, robot, grid=None):
-    """A log read with the command's options; ``grid``: resample onto these stamps (another log's)."""
+def _read(args, path, robot):
+    """A log read with the command's options (an unloaded run is aligned with its loaded one by the fit)."""
     from nedyn.logs.read import read_log
 
-    resample = grid if grid is not None and args.resample else args.resample
     return read_log(path, robot=robot, format=args.format, columns=parse_columns(args.columns),
-                    degrees=args.degrees, topic=args.topic, resample=resample)
+                    degrees=args.degrees, topic=args.topic, resample=args.resample, torque_source=args.torque_source,
+                    torque_constant=parse_torque_constant(args.torque_constant), lock=parse_lock(args.lock))
 
 
 def _finite_or_none(values):
@@ -138,6 +65,9 @@ MAX_LOG_SAMPLES = 2_000_000     # --simulate: samples of one simulated log (abou
 def _check_options(args):
     """Every float option finite and in range, before anything is read or computed."""
     option(checks.positive, args.smoothing, "--smoothing", unit="seconds")
+    option(checks.positive, args.payload_radius, "--payload-radius", unit="m")
+    if args.rated_payload is not None:
+        option(checks.positive, args.rated_payload, "--rated-payload", unit="kg")
     if args.simulate:
         option(checks.non_negative, args.noise, "--noise")
         option(checks.non_negative, args.position_noise, "--position-noise", unit="rad")
@@ -172,44 +102,104 @@ def run(args):
     _check_options(args)
     robot = robot_from_args(args)
     check_folder(args.out)
-    frame = _frame(robot, args.frame)
+    lock = parse_lock(args.lock)
+    frame = _frame(robot.locked(lock) if lock else robot, args.frame)
     if (args.load_data_frame is not None or args.fill) and args.vendor is None:
         raise CLIError(f"{'--load-data-frame' if args.load_data_frame is not None else '--fill'}: applies to "
                        "--vendor's load data; add --vendor")
     check_writable(_outputs(args), args.force)
+    configured = _configured(args, robot.locked(lock) if lock else robot)
     if args.simulate:
         return _run_simulated(args, robot, frame)
+    if args.static:
+        return _run_static(args, robot, frame, configured)
     log = _read(args, args.log, robot)
-    unloaded = _read(args, args.unloaded, robot, grid=log.t) if args.unloaded else None
+    unloaded = _read(args, args.unloaded, robot) if args.unloaded else None
     est = _identify(identify_payload, robot, log, unloaded, frame, args)
     if args.validate:
         other = _read(args, args.validate, robot)
-        other_unloaded = _read(args, args.validate_unloaded, robot, grid=other.t) if args.validate_unloaded else None
-        est = est.validate(robot, other, tau_unloaded=other_unloaded)
+        other_unloaded = _read(args, args.validate_unloaded, robot) if args.validate_unloaded else None
+        est = est.validate(robot, other, tau_unloaded=other_unloaded, configured=configured)
     with staged(args.out, args.force) as stage:
-        written = _write(stage, args, est, write_report)
+        written = _write(stage, args, est, write_report, configured=configured)
     return _summary(args, est, *written)
 
 
+def _configured(args, robot):
+    """The load data on the controller now (``--configured @FILE[,frame=NAME]``), in a frame of the model."""
+    import dataclasses
+
+    from nedyn.cli.common import load_data_file
+
+    if args.configured is None:
+        return None
+    ld, _ = load_data_file(args.configured, "--configured")
+    if ld.frame in (None, "") and args.load_data_frame is not None:
+        ld = dataclasses.replace(ld, frame=args.load_data_frame)
+    if ld.frame not in (None, ""):
+        robot.attachment(ld.frame)              # a frame the model lacks: an error before anything runs
+    return ld
+
+
+def _inputs(args):
+    """The files the run read (for the report's sha256 table)."""
+    constants = parse_torque_constant(args.torque_constant)
+    paths = [args.robot, args.log, args.unloaded, args.validate, args.validate_unloaded,
+             args.configured[1:].split(",frame=")[0] if args.configured else None,
+             constants if isinstance(constants, str) else None]
+    return [p for p in paths if p and os.path.exists(p)]
+
+
+def _run_static(args, robot, frame, configured):
+    """``--static``: the log's still segments as poses, mass and centre of mass, report.md and payload.json."""
+    from nedyn.identification.report import static_markdown
+    from nedyn.identification.static import identify_payload_static, still_poses
+
+    if args.vendor:
+        raise CLIError("--vendor: the static check estimates no inertia; identify from a motion for load data")
+    log = _read(args, args.log, robot)
+    q, tau, spans = still_poses(log.t, log.q, log.tau)
+    tau0 = None
+    if args.unloaded:
+        other = _read(args, args.unloaded, robot)
+        q0, tau0, _ = still_poses(other.t, other.q, other.tau)
+        if q0.shape != q.shape or np.abs(q0 - q).max() > 0.01:
+            raise CLIError(f"--unloaded: its {len(q0)} still poses are not the loaded run's {len(q)} (within 0.01 rad)")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        est = identify_payload_static(robot, q, tau, tau_unloaded=tau0, frame=frame, lock=parse_lock(args.lock),
+                                      rated_payload=args.rated_payload, payload_radius=args.payload_radius)
+    for w in caught:
+        print(f"nedyn: warning: {w.message}", file=sys.stderr)
+    result = dict(frame=est.frame, values=_finite_or_none(est.values), std=_finite_or_none(est.std),
+                  condition=est.condition, poses=len(q), fit_ok=est.fit_ok, warnings=list(est.warnings))
+    with staged(args.out, args.force) as stage:
+        atomic_write(os.path.join(stage, "report.md"), static_markdown(est, configured, _inputs(args), spans))
+        atomic_write(os.path.join(stage, "payload.json"), json.dumps(result, indent=2) + "\n")
+    return _summary(args, est, ["report.md", "payload.json"], None, not est.fit_ok and not args.accept_poor_fit)
+
+
 def _identify(identify_payload, robot, log, unloaded, frame, args, **arrays):
+    options = dict(frame=frame, friction=args.friction, smoothing=args.smoothing, rated_payload=args.rated_payload,
+                   payload_radius=args.payload_radius, lock=parse_lock(args.lock))
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         if arrays:
-            est = identify_payload(robot, frame=frame, friction=args.friction, smoothing=args.smoothing, **arrays)
+            est = identify_payload(robot, **options, **arrays)
         else:
-            est = identify_payload(robot, log, tau_unloaded=unloaded, frame=frame, friction=args.friction,
-                                   smoothing=args.smoothing)
+            est = identify_payload(robot, log, tau_unloaded=unloaded, **options)
     for w in caught:
         print(f"nedyn: warning: {w.message}", file=sys.stderr)
     return est
 
 
-def _write(stage, args, est, write_report, extra_lines=()):
+def _write(stage, args, est, write_report, extra_lines=(), configured=None):
     """The report, its figures, payload.json and, for a fit that passed its check (or --accept-poor-fit), the
     vendor's load data, into ``stage`` (the staging folder).  Returns (file names, load data or None, poor fit)."""
     load = (est.to_load_data(args.vendor, frame=args.load_data_frame, fill=args.fill)     # fails first
             if args.vendor else None)
-    names = [os.path.basename(p) for p in write_report(est, stage, extra_lines=extra_lines)]
+    names = [os.path.basename(p) for p in write_report(est, stage, extra_lines=extra_lines, load_data=load,
+                                                       configured=configured, inputs=_inputs(args))]
     atomic_write(os.path.join(stage, "payload.json"), _payload_json(est))
     names.append("payload.json")
     poor = not est.fit_ok and not args.accept_poor_fit
@@ -223,9 +213,9 @@ def _write(stage, args, est, write_report, extra_lines=()):
 def _summary(args, est, names, load, poor):
     """What the run found and wrote (the files already in --out); the exit status."""
     v, s = est.values, est.std
-    shown = ", ".join(f"{k} {v[k]:.5g} ± {s[k]:.2g}" for k in est.identifiable)
+    shown = ", ".join(f"{k} {v[k]:.5g} ± {s[k]:.2g}" for k in getattr(est, "identifiable", v))
     print(f"payload on {est.frame}: {shown}")
-    if est.not_identifiable:
+    if getattr(est, "not_identifiable", ()):
         print("not identifiable from this motion: " + ", ".join(est.not_identifiable))
     written = ", ".join(os.path.join(args.out, n) for n in names)
     if not est.fit_ok:

@@ -4,6 +4,7 @@
 * :func:`base_parameters`: which combinations of pi the joint torques determine.
 * :func:`excitation_trajectory`: a periodic motion that excites a payload well.
 * :func:`identify_payload`: a load's mass, centre of mass and inertia from logged q and tau.
+* :func:`identify_payload_static`, :func:`static_poses`: a quick mass check from a few static poses.
 * :func:`load_data`, :meth:`PayloadEstimate.to_load_data`, :func:`load_data_inertia`: a payload as
   KUKA, ABB, UR, URDF or nedyn load data, and back; :func:`parse_load_data`: a controller's text read in.
 """
@@ -14,7 +15,9 @@ from nedyn.identification.excitation import FourierTrajectory, excitation_trajec
 from nedyn.identification.load_data import LoadData, load_data, load_data_inertia, parse_load_data
 from nedyn.identification.payload import IdentificationWarning, identify_payload
 from nedyn.identification.regressor import inertial_parameters, parameter_names, regressor
+from nedyn.identification.static import StaticEstimate, identify_payload_static, static_poses
 
 __all__ = ["BaseParameters", "FourierTrajectory", "IdentificationWarning", "LoadData", "PayloadEstimate",
-           "base_parameters", "excitation_trajectory", "identify_payload", "inertial_parameters", "load_data",
-           "load_data_inertia", "parameter_names", "parse_load_data", "regressor"]
+           "StaticEstimate", "base_parameters", "excitation_trajectory", "identify_payload",
+           "identify_payload_static", "inertial_parameters", "load_data", "load_data_inertia", "parameter_names",
+           "parse_load_data", "regressor", "static_poses"]

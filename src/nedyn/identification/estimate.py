@@ -8,62 +8,17 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from nedyn.identification import consistency as cs
+from nedyn.identification.frames import in_frame, matrix, vector
 from nedyn.identification.measurement import from_logs, measured_load, payload_columns
 from nedyn.renamed import refuses_attributes
 
 if TYPE_CHECKING:
-    from collections.abc import Sequence
 
     from numpy.typing import ArrayLike, NDArray
 
     from nedyn.identification.load_data import LoadData
     from nedyn.logs.log import Log
     from nedyn.model.robot import Robot
-
-_PAIRS = ((0, 0), (0, 1), (1, 1), (0, 2), (1, 2), (2, 2))      # the six inertia entries of cs.NAMES
-
-
-def vector(mass: float, com: ArrayLike, inertia: NDArray[np.float64]) -> NDArray[np.float64]:
-    """The ten physical quantities of cs.NAMES from mass, com (3,) and inertia (3, 3)."""
-    return np.concatenate([[mass], com, [inertia[r, c] for r, c in _PAIRS]])
-
-
-def matrix(values6: Sequence[float] | NDArray[np.float64]) -> NDArray[np.float64]:
-    """Symmetric 3x3 inertia from its six entries in cs.NAMES order."""
-    out = np.empty((3, 3))
-    for v, (r, c) in zip(values6, _PAIRS, strict=True):
-        out[r, c] = out[c, r] = v
-    return out
-
-
-def frame_map(pose: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """(D, offset): physical quantities in a body's frame -> in a frame at ``pose`` (4x4) in that body.
-
-    com_f = R^T (com_b - p), inertia_f = R^T inertia_b R: the map is affine, D its (10, 10) linear part.
-    """
-    R, p = pose[:3, :3], pose[:3, 3]
-    D = np.zeros((10, 10))
-    D[0, 0] = 1.0
-    D[1:4, 1:4] = R.T
-    for k in range(6):
-        unit = np.zeros(6)
-        unit[k] = 1.0
-        D[4:, 4 + k] = vector(0.0, np.zeros(3), R.T @ matrix(unit) @ R)[4:]
-    offset = np.zeros(10)
-    offset[1:4] = -R.T @ p
-    return D, offset
-
-
-def in_frame(pi10: NDArray[np.float64], pose: NDArray[np.float64], seen_body: NDArray[np.bool_] | None = None
-             ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
-    """(physical vector in the frame, mask of the quantities the data determine there) of parameters ``pi10``."""
-    D, offset = frame_map(pose)
-    phys = D @ cs.physical_vector(pi10) + offset
-    if seen_body is None:
-        return phys, np.ones(10, bool)
-    depends = np.abs(D) > 1e-12
-    return phys, ~np.any(depends & ~seen_body[None, :], axis=1)
-
 
 @refuses_attributes(link="body", link_name="body_name")
 @dataclass(frozen=True)
@@ -146,8 +101,8 @@ class PayloadEstimate:
 
     def to_robot(self, robot: Robot) -> Robot:
         """``robot`` carrying this payload on body ``body`` (the complete consistent ``parameters``)."""
-        m, c, inertia_c = cs.physical(self.parameters)
-        return robot.with_payload(m, c, 0.5 * (inertia_c + inertia_c.T), frame=self.body)
+        m, c, inertia_c = cs.physical(self.parameters)     # by the body's name: a locked model numbers them anew
+        return robot.with_payload(m, c, 0.5 * (inertia_c + inertia_c.T), frame=self.body_name)
 
     def predict(self, robot: Robot, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> NDArray[np.float64]:
         """Joint torques (N, n) this payload causes along a motion (friction corrections included)."""
@@ -157,45 +112,68 @@ class PayloadEstimate:
 
     def validate(self, robot: Robot, t: ArrayLike | Log, q: ArrayLike | None = None, tau: ArrayLike | None = None,
                  qd: ArrayLike | None = None, qdd: ArrayLike | None = None,
-                 tau_unloaded: ArrayLike | Log | None = None) -> PayloadEstimate:
+                 tau_unloaded: ArrayLike | Log | None = None, configured: LoadData | None = None) -> PayloadEstimate:
         """Compare with a second trajectory's measurement; returns a copy with ``validation`` set.
 
-        ``t`` may be a :class:`nedyn.Log` (and ``tau_unloaded`` another).  ``validation``: ``t``,
-        ``measured``, ``predicted`` (N, n) and ``rms`` (per joint, N m), ``relative`` (rms / the
-        measured load torque's rms, per joint), ``overall`` (relative, all joints).
+        ``t`` may be a :class:`nedyn.Log` (and ``tau_unloaded`` another, aligned with it).
+        ``validation``: ``t``, ``measured``, ``predicted`` (N, n) and ``rms`` (per joint, N m),
+        ``relative`` (rms / the measured load torque's rms, per joint), ``overall`` (relative, all
+        joints); ``before`` (per joint: the rms load torque a model without the payload leaves
+        unexplained); with ``configured`` (the load data on the controller now, in its frame or
+        else in the estimate's), ``configured_rms`` and ``configured_overall`` the same for it.
         """
         setup = self._setup or {}
-        t, q, tau, qd, qdd, tau_unloaded = from_logs(robot, t, q, tau, qd, qdd, tau_unloaded)
+        lock = setup.get("lock") or {}
+        if lock and set(lock) <= set(robot.joint_names):      # the full model: lock it as the fit did
+            robot = robot.locked(lock)
+        t, q, tau, qd, qdd, tau_unloaded, _ = from_logs(robot, t, q, tau, qd, qdd, tau_unloaded)
         t, q, qd, qdd, meas = measured_load(robot, t, q, tau, qd, qdd, tau_unloaded, setup.get("smoothing", 0.1))
         pred = self.predict(robot, q, qd, qdd)
-        err = meas - pred
-        rms = np.sqrt(np.mean(err ** 2, axis=0))
         scale = np.sqrt(np.mean(meas ** 2, axis=0))
-        val = dict(t=t, measured=meas, predicted=pred, rms=rms,
-                   relative=rms / np.where(scale > 0, scale, np.nan),
-                   overall=float(np.linalg.norm(err) / max(np.linalg.norm(meas), 1e-300)))
+        val: dict[str, Any] = dict(t=t, measured=meas, predicted=pred, before=scale, **_rms(meas, pred))
+        if configured is not None:
+            other = _rms(meas, self._configured_torque(robot, q, qd, qdd, configured))
+            val.update(configured_rms=other["rms"], configured_overall=other["overall"])
         return replace(self, validation=val)
+
+    def _configured_torque(self, robot: Robot, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike,
+                           configured: LoadData) -> NDArray[np.float64]:
+        """The load torque (N, n) the configured load data predict along a motion."""
+        from nedyn.identification.load_data import load_data_inertia
+        from nedyn.identification.regressor import body_parameters
+
+        mass, com, inertia = load_data_inertia(configured)
+        frame = configured.frame if configured.frame not in (None, "") else self.frame
+        index, pose = robot.attachment(frame)
+        if index != self.body:
+            raise ValueError(f"configured: its frame '{frame}' is on body '{robot.bodies[index].name}', not on "
+                             f"'{self.body_name}' that carries the payload")
+        rot, pos = np.asarray(pose, dtype=float)[:3, :3], np.asarray(pose, dtype=float)[:3, 3]
+        pi = body_parameters(mass, rot @ com + pos, rot @ inertia @ rot.T)
+        return payload_columns(robot, q, qd, qdd, self.body, False) @ pi
 
     def in_frame(self, frame: int | str | None
                  ) -> tuple[int | str | None, float, NDArray[np.float64], NDArray[np.float64], tuple[str, ...]]:
         """(the frame, mass, com, inertia, names the data do not determine) in another frame of the same body."""
-        robot = (self._setup or {}).get("robot")
-        name: int | str | None
-        if frame is None or frame == self.frame:
-            pose, name = self.frame_pose, self.frame
-        elif robot is None:
-            raise ValueError("frame: this estimate does not know its robot's frames; identify it again")
-        else:
-            index, pose = robot.attachment(frame)
-            if index != self.body:
-                raise ValueError(f"frame: '{frame}' is fixed to body '{robot.bodies[index].name}', not to "
-                                 f"'{self.body_name}' that carries the payload")
-            name = frame
+        name, pose = self._pose(frame)
         seen = np.array([n in self.identifiable for n in cs.NAMES])
         seen_body = (self._setup or {}).get("seen_body", seen)
         phys, mask = in_frame(self.parameters, pose, seen_body)
         missing = tuple(n for n, ok in zip(cs.NAMES, mask, strict=True) if not ok)
         return name, float(phys[0]), phys[1:4], matrix(phys[4:]), missing
+
+    def _pose(self, frame: int | str | None) -> tuple[int | str | None, NDArray[np.float64]]:
+        """(name, 4x4 pose in the carrying body) of ``frame``, a frame of that body (default the estimate's)."""
+        robot = (self._setup or {}).get("robot")
+        if frame is None or frame == self.frame:
+            return self.frame, self.frame_pose
+        if robot is None:
+            raise ValueError("frame: this estimate does not know its robot's frames; identify it again")
+        index, pose = robot.attachment(frame)
+        if index != self.body:
+            raise ValueError(f"frame: '{frame}' is fixed to body '{robot.bodies[index].name}', not to "
+                             f"'{self.body_name}' that carries the payload")
+        return frame, np.asarray(pose, dtype=float)
 
     def to_load_data(self, vendor: str, frame: int | str | None = None, fill: bool = False) -> LoadData:
         """This payload as a robot controller's load data (see :mod:`nedyn.identification.load_data`).
@@ -213,8 +191,11 @@ class PayloadEstimate:
         Returns
         -------
         LoadData
+            With ``std``: each field's standard deviation in the vendor's units, from the estimate's
+            covariance (:mod:`nedyn.identification.load_std`).
         """
         from nedyn.identification.load_data import load_data
+        from nedyn.identification.load_std import load_data_std
 
         name, mass, com, inertia, missing = self.in_frame(frame)
         if missing and not fill:
@@ -222,10 +203,20 @@ class PayloadEstimate:
                              "record a richer motion, or pass fill=True to use the constrained completion")
         note = ("not determined by the data, completed by the constrained solve: " + ", ".join(missing)
                 if missing else "")
-        return load_data(vendor, mass, com, inertia, frame=name, note=note)
+        std = load_data_std(vendor, self.parameters, self.covariance, self._pose(frame)[1], missing)
+        return replace(load_data(vendor, mass, com, inertia, frame=name, note=note), std=std)
 
     def report(self) -> str:
         """Markdown text: the estimate, its uncertainty, identifiability, residuals, verdict and validation."""
         from nedyn.identification.report import markdown
 
         return markdown(self)
+
+
+def _rms(measured: NDArray[np.float64], predicted: NDArray[np.float64]) -> dict[str, Any]:
+    """Per joint rms of measured - predicted (N m), relative to the measured load torque, and overall."""
+    err = measured - predicted
+    rms = np.sqrt(np.mean(err ** 2, axis=0))
+    scale = np.sqrt(np.mean(measured ** 2, axis=0))
+    return dict(rms=rms, relative=rms / np.where(scale > 0, scale, np.nan),
+                overall=float(np.linalg.norm(err) / max(np.linalg.norm(measured), 1e-300)))

@@ -23,16 +23,21 @@ The estimate is expressed in any frame of the carrying body (``frame="tool0"``).
 from __future__ import annotations
 
 import warnings
+from collections.abc import Mapping
+from dataclasses import replace
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from nedyn import checks
 from nedyn.identification import consistency as cs
-from nedyn.identification import guards
+from nedyn.identification import guards, plausibility
 from nedyn.identification.base_parameters import payload_directions, visible_subspace
-from nedyn.identification.estimate import PayloadEstimate, frame_map, matrix
-from nedyn.identification.measurement import from_logs, measured_load, payload_columns
+from nedyn.identification.constrained import consistent_payload
+from nedyn.identification.estimate import PayloadEstimate
+from nedyn.identification.frames import frame_map, matrix
+from nedyn.identification.measurement import carrying_joints, from_logs, measured_load, payload_columns
+from nedyn.identification.plausibility import PAYLOAD_RADIUS
 from nedyn.identification.uncertainty import hac_covariance
 from nedyn.renamed import refuses
 
@@ -52,15 +57,6 @@ MAX_CONDITION = 1e3
 
 class IdentificationWarning(UserWarning):
     """The data determine the payload poorly (weak excitation, unseen parameters)."""
-
-
-def _chain(robot, body):
-    """Joints that carry body ``body`` (the ones whose torque the payload changes)."""
-    out, i = [], body
-    while i >= 0:
-        out.append(i)
-        i = robot.bodies[i].parent
-    return sorted(out)
 
 
 def _excitation_hint(robot, q, joints):
@@ -97,7 +93,8 @@ def identify_payload(robot: Robot, t: ArrayLike | Log, q: ArrayLike | None = Non
                      qd: ArrayLike | None = None, qdd: ArrayLike | None = None,
                      tau_unloaded: ArrayLike | Log | None = None, frame: int | str | None = None,
                      friction: bool = False, smoothing: float = 0.1, consistent: bool = True,
-                     max_condition: float = MAX_CONDITION) -> PayloadEstimate:
+                     max_condition: float = MAX_CONDITION, lock: Mapping[str, float] | None = None,
+                     rated_payload: float | None = None, payload_radius: float = PAYLOAD_RADIUS) -> PayloadEstimate:
     """Identify a payload's mass, centre of mass and inertia from joint positions and torques.
 
     Parameters
@@ -129,22 +126,37 @@ def identify_payload(robot: Robot, t: ArrayLike | Log, q: ArrayLike | None = Non
         triangle inequality) by a constrained solve when least squares breaks it.
     max_condition : float
         Warn (:class:`IdentificationWarning`) above this condition number.
+    lock : dict, optional
+        Joints to fix at values (rad, m) first, ``{"panda_finger_joint1": 0.04, ...}``: the fit uses
+        ``robot.locked(lock)`` (:meth:`nedyn.Robot.locked`), so a log without those joints fits.
+    rated_payload : float, optional
+        The robot's rated payload (kg); default the datasheet value for a model name nedyn knows
+        (:data:`nedyn.identification.plausibility.RATED_PAYLOADS`).  A mass above it is a flagged fit.
+    payload_radius : float
+        m: the payload lies within this distance of ``frame``'s origin; a centre of mass beyond it,
+        or an inertia more than a body of that mass and size can have, is a flagged fit
+        (:mod:`nedyn.identification.plausibility`).
 
     Returns
     -------
     PayloadEstimate
-        ``fit_ok`` False (with ``warnings``) when the model does not explain the data.
+        ``fit_ok`` False (with ``warnings``) when the model does not explain the data, or the
+        estimate is beyond the rated payload or a body's bounds.
 
     Raises
     ------
     ValueError
-        Bad arrays; joint positions outside the model's limits (a log in degrees); no torque
-        signal; no motion; a motion that does not excite the payload at all.
+        Bad arrays; joint positions outside the model's limits (a log in degrees); torques beyond
+        3 x the effort limits (a log in N mm); no torque signal; no motion; a motion that does not
+        excite the payload at all; an unloaded run that is not the same motion.
     """
     notes: list[str] = []
     smoothing = checks.positive(smoothing, "smoothing", unit="seconds")
     max_condition = checks.positive(max_condition, "max_condition", allow_inf=True)
-    t, q, tau, qd, qdd, tau_unloaded = from_logs(robot, t, q, tau, qd, qdd, tau_unloaded, notes)
+    payload_radius = checks.positive(payload_radius, "payload_radius", unit="m")
+    robot = _locked(robot, lock, notes)
+    rated = plausibility.rated_payload_of(robot, rated_payload)
+    t, q, tau, qd, qdd, tau_unloaded, context = from_logs(robot, t, q, tau, qd, qdd, tau_unloaded, notes)
     index, pose = robot.attachment(frame)
     _unseen_warning(robot, index)
     use_friction = bool(friction) and tau_unloaded is None
@@ -152,7 +164,7 @@ def identify_payload(robot: Robot, t: ArrayLike | Log, q: ArrayLike | None = Non
              ("qd given, qdd estimated from it" if qd is not None else "qd, qdd estimated from q")
              + f" by a Savitzky-Golay filter (degree 4, {smoothing} s window)")
     t, q, qd, qdd, meas = measured_load(robot, t, q, tau, qd, qdd, tau_unloaded, smoothing)
-    joints = _chain(robot, index)
+    joints = carrying_joints(robot, index)
     guards.check_signal(robot, q, np.asarray(tau, dtype=float), meas, joints, tau_unloaded is not None,
                         None if tau_unloaded is None else np.asarray(tau_unloaded, dtype=float))
     Yfull = payload_columns(robot, q, qd, qdd, index, use_friction)       # (N, n, p)
@@ -166,7 +178,7 @@ def identify_payload(robot: Robot, t: ArrayLike | Log, q: ArrayLike | None = Non
               "load torque = tau - inverse_dynamics(model)" + (" with friction corrections" if use_friction else "")]
     seen, null10, theta, Ww, bw, cov, spread = _solve(robot, q, joints, Y, b, notes)
     condition = _condition(robot, q, index, joints, Y, max_condition, notes)
-    pi, nuisance, constrained = _consistent_payload(Ww, bw, theta, seen, null10, consistent, notes)
+    pi, nuisance, constrained = consistent_payload(Ww, bw, theta, seen, null10, consistent, notes)
     theta_final = np.concatenate([pi, nuisance])
     pred_full = Yfull @ theta_final
     fit_ok, warned, diagnostics = guards.fit_quality(robot, t, meas, meas - pred_full, qd, joints, use_friction,
@@ -174,11 +186,41 @@ def identify_payload(robot: Robot, t: ArrayLike | Log, q: ArrayLike | None = Non
     white = spread.pop("white")
     diagnostics.update(spread)
     notes += [f"warning: {w}" for w in warned]
-    return _estimate(robot, index, pose, _frame_name(robot, frame, index), pi, cov, seen[:10], condition,
-                     dict(t=t, measured=meas, predicted=pred_full, residual=meas - pred_full,
-                          friction=_friction_vector(robot, joints, theta_final) if use_friction else None,
-                          constrained=constrained, fit_ok=fit_ok, warnings=warned, diagnostics=diagnostics,
-                          notes=tuple(notes)), smoothing, white)
+    diagnostics.update(context, lock=dict(lock or {}), payload_radius=payload_radius, rated_payload=rated[0],
+                       rated_source=rated[1], friction=bool(use_friction), unloaded=tau_unloaded is not None)
+    est = _estimate(robot, index, pose, _frame_name(robot, frame, index), pi, cov, seen[:10], condition,
+                    dict(t=t, measured=meas, predicted=pred_full, residual=meas - pred_full,
+                         friction=_friction_vector(robot, joints, theta_final) if use_friction else None,
+                         constrained=constrained, fit_ok=fit_ok, warnings=warned, diagnostics=diagnostics,
+                         notes=tuple(notes)), smoothing, white)
+    return judged(est)
+
+
+def _locked(robot, lock, notes):
+    """``robot.locked(lock)`` (said in the notes), or ``robot`` itself without a lock."""
+    if not lock:
+        return robot
+    locked = robot.locked(lock)
+    notes.append("joints locked (their bodies merged into their parents): "
+                 + ", ".join(f"{name} = {float(value):g}" for name, value in lock.items()))
+    return locked
+
+
+def judged(est: PayloadEstimate) -> PayloadEstimate:
+    """``est`` flagged (``fit_ok`` False, a warning each) when beyond the rated payload or a body's bounds, or
+    when motor currents' friction went unmodelled in a poor fit (:mod:`.plausibility`)."""
+    d = est.diagnostics
+    found = plausibility.bound_violations(est.mass, est.com, est.inertia, est.std, d.get("rated_payload"),
+                                          d.get("payload_radius", PAYLOAD_RADIUS))
+    currents = "current" in (d.get("torque_source") or {}).values()
+    if currents and not est.fit_ok and not d.get("unloaded") and not d.get("friction"):
+        found.append("likely cause: the torques come from motor currents, which carry the drives' friction and "
+                     "the motors' own inertia; record an unloaded run (--unloaded) or identify friction jointly "
+                     "(--friction)")
+    if not found:
+        return est
+    return replace(est, fit_ok=False, warnings=est.warnings + tuple(found),
+                   notes=est.notes + tuple(f"warning: {w}" for w in found))
 
 
 def _solve(robot, q, joints, Y, b, notes):
@@ -235,50 +277,6 @@ def _condition(robot, q, index, joints, Y, max_condition, notes):
     return condition
 
 
-def _consistent_payload(Ww, bw, theta, seen, null10, consistent, notes):
-    """(pi, nuisance, constrained): least squares, made a possible body by the constrained solve when needed."""
-    p = theta.size
-    pi, nuisance = theta[:10], theta[10:]
-    full = bool(np.all(seen[:10]))
-    if consistent and (not full or not cs.is_consistent(pi)):
-        pi, constrained = _constrained(Ww, bw, theta, p), True
-        if not full and p == 10:
-            # keep least squares exactly in the seen directions when the constrained completion of the
-            # unseen ones makes that a possible body (boundary bodies, such as a point mass, included)
-            seen_part = theta[:10] - null10 @ (null10.T @ (theta[:10] - pi))
-            if seen_part[0] > 0 and not cs.is_consistent(seen_part, rtol=1e-9, strict=False):
-                seen_part = _deepest_completion(seen_part, null10)
-            # (the tolerance is relative to the largest eigenvalue, which a wild completion can inflate:
-            # a negative mass must not pass as a boundary body)
-            if seen_part[0] > 0 and cs.is_consistent(seen_part, rtol=1e-9, strict=False):
-                pi, constrained = seen_part, False
-        if p > 10:
-            nuisance = _refit_nuisance(Ww, bw, pi)
-        if full:
-            notes.append("least squares gave an impossible body; the constrained solve made it consistent")
-        return pi, nuisance, constrained
-    if not cs.is_consistent(pi):
-        notes.append("warning: the payload is not physically consistent (consistent=False)")
-    return pi, nuisance, False
-
-
-def _deepest_completion(x, null10):
-    """``x`` with its unseen part (the columns of ``null10``) chosen to maximise the smallest eigenvalue of
-    the pseudo-inertia: the completion as far inside the possible bodies as the seen part allows.
-
-    The constrained solve's own completion is one of many the data cannot tell apart, and it sits just
-    inside the boundary; next to the exact least-squares seen part it can fall outside by rounding,
-    where this one (a concave maximisation, here by Nelder-Mead in at most ten dimensions) does not."""
-    import scipy.optimize
-
-    def neg_smallest(z):
-        return -np.linalg.eigvalsh(cs.pseudo_inertia(x + null10 @ z))[0]
-
-    res = scipy.optimize.minimize(neg_smallest, np.zeros(null10.shape[1]), method="Nelder-Mead",
-                                  options=dict(xatol=1e-13, fatol=1e-16, maxiter=200 * null10.shape[1] ** 2))
-    return x + null10 @ res.x
-
-
 def _estimate(robot, index, pose, frame, pi, cov, seen_body, condition, fields, smoothing, white):
     """The PayloadEstimate: physical quantities and standard deviations carried into ``frame``."""
     # no load at all (a noise-free log of the bare arm): the mass comes out zero to rounding, and the centre
@@ -307,7 +305,8 @@ def _estimate(robot, index, pose, frame, pi, cov, seen_body, condition, fields, 
         identifiable=ident, not_identifiable=tuple(n for n in cs.NAMES if n not in ident),
         condition=condition, parameters=pi, covariance=cov[:10, :10], body=index,
         body_name=robot.bodies[index].name, frame=frame, frame_pose=np.asarray(pose, dtype=float),
-        _setup=dict(smoothing=smoothing, robot=robot, seen_body=seen_body), **fields)
+        _setup=dict(smoothing=smoothing, robot=robot, seen_body=seen_body, lock=fields["diagnostics"].get("lock")),
+        **fields)
 
 
 def _friction_vector(robot, joints, theta):
@@ -316,47 +315,3 @@ def _friction_vector(robot, joints, theta):
     out[np.array(joints)] = theta[10:10 + k]
     out[robot.n + np.array(joints)] = theta[10 + k:10 + 2 * k]
     return out
-
-
-def _refit_nuisance(Ww, bw, pi):
-    """Friction corrections refitted by least squares with the payload fixed."""
-    return np.linalg.lstsq(Ww[:, 10:], bw - Ww[:, :10] @ pi, rcond=None)[0]
-
-
-def _constrained(Ww, bw, theta, p):
-    """Consistent payload nearest the weighted least squares in the data's metric.
-
-    The data term ||Ww x - bw||^2 is reduced to ||R (x - x_ls)||^2 by a QR factorisation
-    (so each step costs 10 x 10 work, not N).  Friction columns, when present, are
-    eliminated first (a Schur complement).  A pull of relative weight 1e-9 towards the
-    nearest consistent least-squares body picks one answer among those the data cannot tell
-    apart (the unseen directions) and barely moves the seen ones.
-    """
-    import scipy.optimize  # here: `import nedyn` stays light
-
-    R = np.linalg.qr(Ww, mode="r")
-    if p > 10:      # project the nuisance block out: the payload block of the Schur complement
-        H = R.T @ R
-        A, B, C = H[:10, :10], H[:10, 10:], H[10:, 10:]
-        S = A - B @ np.linalg.pinv(C) @ B.T
-        ev, vec = np.linalg.eigh(0.5 * (S + S.T))
-        R = (vec * np.sqrt(np.maximum(ev, 0.0))).T
-    R = R[:10, :10] if p == 10 else R
-    x_ls = theta[:10]
-    ev0 = np.linalg.eigvalsh(cs.pseudo_inertia(x_ls))
-    floor = 1e-6 * max(abs(ev0).max(), 1e-12)
-    theta0 = cs.nearest_consistent_theta(x_ls, 2 * floor)
-    prior = cs.from_log_cholesky(theta0)
-    margin = 1e-3 * floor        # strictly consistent answers: J >= margin 1
-    scale = np.linalg.norm(R, 2)
-    reg = 1e-9 * scale
-    cols = np.linalg.norm(R, axis=0)
-    pull = reg * np.maximum(cols, 1e-3 * cols.mean()) / scale
-
-    def residual(th):
-        x = cs.from_log_cholesky(th, margin)
-        return np.concatenate([R @ (x - x_ls), pull * (x - prior)])
-
-    sol = scipy.optimize.least_squares(residual, theta0, method="lm", xtol=1e-13, ftol=1e-13, gtol=1e-13,
-                                       max_nfev=3000)
-    return cs.from_log_cholesky(sol.x, margin)

@@ -17,6 +17,7 @@ if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
     from nedyn.identification.estimate import PayloadEstimate
+    from nedyn.identification.load_data import LoadData
 
 
 def plot_torque_fit(estimate: PayloadEstimate, which: str = "fit", joints: Sequence[int] | None = None,
@@ -58,11 +59,15 @@ def plot_torque_fit(estimate: PayloadEstimate, which: str = "fit", joints: Seque
     return fig
 
 
-def write_report(est: PayloadEstimate, directory: str, force: bool = False, extra_lines: Sequence[str] = ()
-                 ) -> list[str]:
-    """Write ``report.md``, ``torques.png`` (and ``validation.png``) into ``directory``; returns the paths.
+def write_report(est: PayloadEstimate, directory: str, force: bool = False, extra_lines: Sequence[str] = (),
+                 load_data: LoadData | None = None, configured: LoadData | None = None,
+                 inputs: Sequence[str] = ()) -> list[str]:
+    """Write ``report.md`` (the sign-off report of :mod:`nedyn.identification.report`), ``torques.png`` (and
+    ``validation.png``) into ``directory``; returns the paths.
 
-    Nothing is written when any of them exists and ``force`` is false.
+    ``load_data``: the load data written for the controller; ``configured``: those on the controller now
+    (shown beside the estimate); ``inputs``: the files read (listed with their sha256).  Nothing is
+    written when any of the outputs exists and ``force`` is false.
     """
     names = ["torques.png"] + (["validation.png"] if est.validation is not None else [])
     paths = [os.path.join(directory, n) for n in names]
@@ -74,7 +79,7 @@ def write_report(est: PayloadEstimate, directory: str, force: bool = False, extr
         fig = plot_torque_fit(est, which)
         save_figure(fig, path, force=force, dpi=100)
         plt.close(fig)
-    text = markdown(est, paths)
+    text = markdown(est, paths, load_data=load_data, configured=configured, inputs=inputs)
     if extra_lines:
         text += "\n" + "\n".join(extra_lines) + "\n"
     atomic_write(report, text, force)
