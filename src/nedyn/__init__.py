@@ -45,7 +45,7 @@ _EXPORTS = {
                     "torque_profile"),
     ".identification": ("BaseParameters", "FourierTrajectory", "IdentificationWarning", "LoadData", "PayloadEstimate",
                         "StaticEstimate", "base_parameters", "excitation_trajectory", "identify_payload",
-                        "identify_payload_static", "inertial_parameters", "load_data_inertia",
+                        "identify_payload_ft", "identify_payload_static", "inertial_parameters", "load_data_inertia",
                         "parse_load_data", "regressor", "static_poses"),
 }
 _WHERE = {name: module for module, names in _EXPORTS.items() for name in names}
