@@ -8,6 +8,8 @@ import warnings
 
 import numpy as np
 import pytest
+from conftest import urdf_path
+from rtde_files import write_rtde
 
 import nedyn
 from nedyn import Body, DHLink, ModelError, ModelWarning, Robot
@@ -137,6 +139,58 @@ case("excitation-fractional-harmonics")(lambda tmp: nedyn.excitation_trajectory(
 case("excitation-zero-period")(lambda tmp: nedyn.excitation_trajectory(nedyn.planar_2r(), 4.0, period=0))
 case("excitation-nan-acceleration-limit")(lambda tmp: nedyn.excitation_trajectory(
     nedyn.planar_2r(), 4.0, acceleration_limit=np.nan))
+
+
+# --- load data: torque sources, plausibility, two runs, locks, vendor text, F/T (issue 18) -----------------------
+def _ur5_rtde(tmp):
+    """A 2 s recording of UR's default recipe (target_moment and actual_current, no measured torque)."""
+    t = np.arange(101) / 50.0
+    q = 0.3 * np.sin(np.outer(t, np.arange(1, 7)))
+    tau = nedyn.inverse_dynamics(nedyn.from_urdf(urdf_path("ur5")), q, np.zeros_like(q), np.zeros_like(q))
+    return write_rtde(tmp / "default.csv", dict(timestamp=t, actual_q=q, target_moment=tau, actual_current=tau / 10))
+
+
+def _table(path, t, q, tau):
+    n = q.shape[1]
+    header = ["t"] + [f"q{j}" for j in range(1, n + 1)] + [f"tau{j}" for j in range(1, n + 1)]
+    rows = np.column_stack([t, q, tau])
+    path.write_text(",".join(header) + "\n" + "\n".join(",".join(f"{v:.10g}" for v in r) for r in rows) + "\n")
+    return str(path)
+
+
+def _calibrate_n_mm(tmp):
+    """A UR5 log whose torques are in N mm (1000 x N m), with an unloaded run."""
+    ur5 = nedyn.from_urdf(urdf_path("ur5"))
+    t = np.arange(201) / 50.0
+    q = 0.4 * np.sin(np.outer(t, np.linspace(0.5, 1.5, 6)))
+    qd, qdd = 0.4 * np.linspace(0.5, 1.5, 6) * np.cos(np.outer(t, np.linspace(0.5, 1.5, 6))), np.zeros_like(q)
+    tau = 1000.0 * nedyn.inverse_dynamics(ur5.with_payload(2.0, (0, 0, 0.05)), q, qd, qdd)
+    tau_u = 1000.0 * nedyn.inverse_dynamics(ur5, q, qd, qdd)
+    return main(["calibrate", urdf_path("ur5"), "--log", _table(tmp / "l.csv", t, q, tau), "--unloaded",
+                 _table(tmp / "u.csv", t, q, tau_u), "--out", str(tmp / "o")])
+
+
+def _calibrate_other_motion(tmp):
+    """An unloaded run of another motion than the loaded one (the planar arm)."""
+    arm, t, q, _, _, tau = _planar_log()
+    other = nedyn.excitation_trajectory(arm, 2.0, seed=5, iterations=1)
+    _, q_u, _, _, tau_u = experiment.measure(arm, other, 100)
+    return main(["calibrate", "2r", "--log", _table(tmp / "l.csv", t, q, tau), "--unloaded",
+                 _table(tmp / "u.csv", t[:len(q_u)], q_u, tau_u), "--out", str(tmp / "o")])
+
+
+case("calibrate-model-torque")(lambda tmp: main(["calibrate", urdf_path("ur5"), "--log", _ur5_rtde(tmp),
+                                                 "--out", str(tmp / "o")]))
+case("calibrate-current-without-constants")(lambda tmp: main(["calibrate", urdf_path("ur5"), "--log", _ur5_rtde(tmp),
+                                                              "--torque-source", "current", "--out", str(tmp / "o")]))
+case("calibrate-torques-in-n-mm")(_calibrate_n_mm)
+case("calibrate-not-the-same-motion")(_calibrate_other_motion)
+case("lock-unknown-joint")(lambda tmp: nedyn.planar_2r().locked({"joint3": 0.0}))
+case("calibrate-lock-unknown-joint")(lambda tmp: main(["calibrate", "2r", "--simulate", "m=1", "--lock", "joint3=0",
+                                                       "--out", str(tmp / "o")]))
+case("load-data-unparsable")(lambda tmp: nedyn.parse_load_data(
+    "; tool 1\nLOAD_DATA[1]={M 2.5,CM {X abc,Y 0,Z 0,A 0,B 0,C 0},J {X 0,Y 0,Z 0}}"))
+case("ft-without-orientation")(lambda tmp: nedyn.identify_payload_ft(np.arange(10) * 0.01, np.zeros((10, 6))))
 
 
 # --- simulation --------------------------------------------------------------------------------------------

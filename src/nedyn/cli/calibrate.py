@@ -13,6 +13,7 @@ from nedyn import checks
 from nedyn.cli.calibrate_args import EPILOG, add_options, parse_columns, parse_lock, parse_torque_constant
 from nedyn.cli.common import CLIError, check_folder, option, robot_from_args
 from nedyn.cli.staging import staged
+from nedyn.errors import ModelError
 from nedyn.io import atomic_write, check_writable, save_figure, write_csv
 from nedyn.model.specs import parse_payload
 
@@ -80,6 +81,16 @@ def _check_options(args):
             raise CLIError(f"--seed: expected a non-negative integer, got {args.seed}")
 
 
+def _locked(robot, lock):
+    """The model with ``--lock``'s joints fixed (the robot itself without a lock); a bad lock names ``--lock``."""
+    if not lock:
+        return robot
+    try:
+        return robot.locked(lock)
+    except ModelError as exc:
+        raise CLIError("--lock: " + str(exc).removeprefix("lock: ")) from None
+
+
 def _frame(robot, text):
     if text is None:
         return None
@@ -102,13 +113,13 @@ def run(args):
     _check_options(args)
     robot = robot_from_args(args)
     check_folder(args.out)
-    lock = parse_lock(args.lock)
-    frame = _frame(robot.locked(lock) if lock else robot, args.frame)
+    arm = _locked(robot, parse_lock(args.lock))
+    frame = _frame(arm, args.frame)
     if (args.load_data_frame is not None or args.fill) and args.vendor is None:
         raise CLIError(f"{'--load-data-frame' if args.load_data_frame is not None else '--fill'}: applies to "
                        "--vendor's load data; add --vendor")
     check_writable(_outputs(args), args.force)
-    configured = _configured(args, robot.locked(lock) if lock else robot)
+    configured = _configured(args, arm)
     if args.simulate:
         return _run_simulated(args, robot, frame)
     if args.static:
