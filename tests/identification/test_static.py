@@ -63,3 +63,30 @@ def test_still_segments_become_poses():
     np.testing.assert_allclose(poses, [[0, 0], [0.5, 0], [0.5, 0.7]])
     np.testing.assert_allclose(torques, 10 * poses)
     assert len(spans) == 3 and spans[0][0] == 0.0
+
+
+def test_the_static_check_on_the_command_line(ur5, tmp_path, capsys):
+    """nedyn calibrate --static on a table of one row per pose (t = 0, 1, 2, ...): mass and centre of mass, no load
+    data (the inertia is not estimated)."""
+    import json
+
+    from nedyn.cli import main
+
+    poses = nedyn.static_poses(ur5, 6, frame="tool0")
+    tau = _noisy(nedyn.gravity_torques(ur5.with_payload(cases.MASS, cases.COM, frame="tool0"), poses),
+                 np.random.default_rng(1))
+    log = tmp_path / "poses.csv"
+    header = ["t"] + [f"q{j}" for j in range(1, 7)] + [f"tau{j}" for j in range(1, 7)]
+    np.savetxt(log, np.column_stack([np.arange(6.0), poses, tau]), delimiter=",", header=",".join(header),
+               comments="")
+    path, out = urdf_path("ur5"), tmp_path / "static"
+    assert main(["calibrate", path, "--log", str(log), "--static", "--frame", "tool0", "--out", str(out)]) == 0, \
+        capsys.readouterr().err
+    result = json.loads((out / "payload.json").read_text())
+    assert result["poses"] == 6 and result["fit_ok"] and result["frame"] == "tool0"
+    assert abs(result["values"]["mass"] - cases.MASS) < 5e-3 * cases.MASS
+    assert max(abs(result["values"][k] - c) for k, c in zip(("com_x", "com_y", "com_z"), cases.COM, strict=True)) < 1e-3
+    assert "# Static mass check on body" in (out / "report.md").read_text()
+    assert main(["calibrate", path, "--log", str(log), "--static", "--vendor", "kuka", "--out",
+                 str(tmp_path / "x")]) == 2
+    assert "--vendor: the static check estimates no inertia" in capsys.readouterr().err

@@ -3,6 +3,7 @@ torque and is refused; with actual_current_as_torque it gives the payload; motor
 a log in N mm is refused naming the unit."""
 
 import json
+import re
 
 import numpy as np
 import payload_cases as cases
@@ -140,3 +141,27 @@ def test_torques_in_n_mm_are_refused_naming_the_unit(runs, tmp_path, capsys):
     assert err.startswith("nedyn: error: tau: joint ") and "x its effort limit of" in err
     assert "likely in N mm (1000 x N m), not N m" in err and err.count("\n") == 1
     assert not (tmp_path / "x").exists()
+
+
+def test_the_sign_off_report(runs, tmp_path, capsys):
+    """report.md beside the configured load data and the rated payload, validation on a second run, files hashed."""
+    import hashlib
+
+    path, files = runs
+    configured = tmp_path / "controller.txt"            # what the controller holds now: 2.5 kg, no inertia
+    configured.write_text("set_target_payload(2.5, [0.0, 0.0, 0.05], [0.0, 0.0, 0.0, 0.0, 0.0, 0.0])\n")
+    out = tmp_path / "signoff"
+    assert main(["calibrate", path, "--log", files["loaded_torque"], "--unloaded", files["unloaded_torque"],
+                 "--configured", f"@{configured}", "--validate", files["loaded_torque"], "--validate-unloaded",
+                 files["unloaded_torque"], "--rated-payload", "5", "--vendor", "ur", "--out", str(out)]) == 0, \
+        capsys.readouterr().err
+    report = (out / "report.md").read_text()
+    assert "| configured |" in report and re.search(r"\| mass \| [\d.]+ \| [\d.e-]+ \| 2\.5 \|", report)
+    assert "- rated payload 5 kg (given); estimated mass" in report
+    assert "## Validation on a second run" in report and "with the configured load data" in report
+    assert "## Alignment of the loaded and unloaded runs" in report and "measured" in report
+    for name in ("loaded_torque", "unloaded_torque"):
+        digest = hashlib.sha256(open(files[name], "rb").read()).hexdigest()
+        assert f"| {files[name]} | {digest} |" in report
+    assert f"| {configured} | {hashlib.sha256(configured.read_bytes()).hexdigest()} |" in report
+    assert f"nedyn {nedyn.__version__}." in report
