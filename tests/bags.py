@@ -5,12 +5,15 @@ import pytest
 
 
 def write_joint_states(path, stamps_ns, names, position, velocity=None, effort=None, storage="mcap",
-                       topic="/joint_states", extra=None, recorded_ns=None):
+                       topic="/joint_states", extra=None, recorded_ns=None, wrench=None):
     """A bag folder at ``path`` with one JointState per header stamp; ``names`` may differ per message (list of lists).
 
     ``recorded_ns``: the times the bag records the messages at (default the header stamps).
 
     ``extra``: (name, value) of a joint appended to every message (a gripper's finger).
+
+    ``wrench``: (topic, frame_id, stamps_ns, values (M, 6)) of geometry_msgs/msg/WrenchStamped messages (a wrist
+    force/torque sensor's force then moment) written to the same bag.
     """
     pytest.importorskip("rosbags")
     from rosbags.rosbag2 import StoragePlugin, Writer
@@ -35,4 +38,19 @@ def write_joint_states(path, stamps_ns, names, position, velocity=None, effort=N
                              name=msg_names, position=np.array(pos), velocity=np.array(vel), effort=np.array(eff))
             writer.write(conn, int(stamp if recorded_ns is None else recorded_ns[k]),
                          store.serialize_cdr(msg, JointState.__msgtype__))
+        if wrench is not None:
+            _write_wrenches(writer, store, *wrench)
     return path
+
+
+def _write_wrenches(writer, store, topic, frame_id, stamps_ns, values):
+    names = ("geometry_msgs/msg/WrenchStamped", "geometry_msgs/msg/Wrench", "geometry_msgs/msg/Vector3",
+             "std_msgs/msg/Header", "builtin_interfaces/msg/Time")
+    WrenchStamped, Wrench, Vector3, Header, Time = (store.types[n] for n in names)
+    conn = writer.add_connection(topic, WrenchStamped.__msgtype__, typestore=store)
+    for stamp, (fx, fy, fz, nx, ny, nz) in zip(stamps_ns, np.asarray(values, dtype=float), strict=True):
+        header = Header(stamp=Time(sec=int(stamp // 1_000_000_000), nanosec=int(stamp % 1_000_000_000)),
+                        frame_id=frame_id)
+        msg = WrenchStamped(header=header, wrench=Wrench(force=Vector3(x=fx, y=fy, z=fz),
+                                                         torque=Vector3(x=nx, y=ny, z=nz)))
+        writer.write(conn, int(stamp), store.serialize_cdr(msg, WrenchStamped.__msgtype__))

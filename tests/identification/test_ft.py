@@ -105,3 +105,26 @@ def test_an_ft_log_without_orientation_or_robot_is_refused(ur5_sensor):
     _, t, _, wrench, _, _ = ur5_sensor
     with pytest.raises(ValueError, match="an F/T log needs the sensor's orientation: give orientation="):
         nedyn.identify_payload_ft(t, wrench)
+
+
+def test_a_bag_with_a_wrench_topic_and_an_rtde_file_with_actual_tcp_force(ur5_sensor, tmp_path):
+    """read_log takes the wrench from a bag's WrenchStamped topic (sensor axes) and from RTDE's actual_TCP_force
+    (the base's axes), and identify_payload_ft takes the Log."""
+    from bags import write_joint_states
+    from rtde_files import write_rtde
+
+    ur5, t, q, wrench, R, _ = ur5_sensor
+    measured = noisy(wrench, np.random.default_rng(4))
+    stamps = (1_700_000_000 + t) * 1e9
+    bag = write_joint_states(tmp_path / "ft", stamps.astype(np.int64), [list(ur5.joint_names)] * t.size, q,
+                             wrench=("/ft_sensor/wrench", "tool0", stamps.astype(np.int64), measured))
+    log = nedyn.read_log(str(bag), robot=ur5, torque_source="none")
+    assert log.wrench.shape == (t.size, 6) and log.wrench_axes == "sensor" and log.wrench_frame == "tool0"
+    check(nedyn.identify_payload_ft(log, robot=ur5, frame="tool0"))
+    # RTDE: force and moment at the TCP in the base's axes
+    world = np.concatenate([np.einsum("nij,nj->ni", R, measured[:, :3]), np.einsum("nij,nj->ni", R, measured[:, 3:])],
+                           axis=1)
+    path = write_rtde(tmp_path / "ft.csv", dict(timestamp=t, actual_q=q, actual_TCP_force=world))
+    log = nedyn.read_log(path, robot=ur5, torque_source="none")
+    assert log.wrench_axes == "world"
+    check(nedyn.identify_payload_ft(log, robot=ur5, frame="tool0"))
