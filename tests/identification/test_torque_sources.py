@@ -165,3 +165,21 @@ def test_the_sign_off_report(runs, tmp_path, capsys):
         assert f"| {files[name]} | {digest} |" in report
     assert f"| {configured} | {hashlib.sha256(configured.read_bytes()).hexdigest()} |" in report
     assert f"nedyn {nedyn.__version__}." in report
+
+
+def test_configured_load_data_in_another_frame_are_compared_in_the_estimates(runs, tmp_path, capsys):
+    """The true payload configured in wrist_3_link's frame, the estimate in tool0's: compared after the change of
+    frame, every difference within a few standard deviations (tool0 is 82 mm and a quarter turn away)."""
+    path, files = runs
+    configured = tmp_path / "true.txt"
+    i = cases.INERTIA
+    configured.write_text(f"m={cases.MASS},com={','.join(map(str, cases.COM))},inertia={i[0, 0]},{i[1, 1]},{i[2, 2]},"
+                          f"{i[0, 1]},{i[0, 2]},{i[1, 2]},frame=wrist_3_link\n")
+    out = tmp_path / "frames"
+    assert main(["calibrate", path, "--log", files["loaded_torque"], "--unloaded", files["unloaded_torque"],
+                 "--frame", "tool0", "--configured", f"@{configured}", "--out", str(out)]) == 0, \
+        capsys.readouterr().err
+    report = (out / "report.md").read_text()
+    assert "configured load data written in frame 'wrist_3_link', compared here in frame 'tool0'" in report
+    rows = re.findall(r"^\| (mass|com_[xyz]) \| \S+ \| \S+ \| \S+ \| (\S+) \|", report, re.M)
+    assert len(rows) == 4 and all(abs(float(z)) < 5 for _, z in rows), rows

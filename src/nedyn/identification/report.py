@@ -41,10 +41,18 @@ def _configured_values(est, configured):
     from nedyn.identification.load_data import load_data_inertia
 
     frame = configured.frame if configured.frame not in (None, "") else est.frame
-    if frame not in (None, est.frame):
-        return None, f"configured load data are in frame '{frame}', the estimate in '{est.frame}': compared there"
     mass, com, inertia = load_data_inertia(configured)
-    return dict(zip(est.values, vector(mass, com, inertia), strict=True)), ""
+    note = ""
+    if frame not in (None, est.frame):      # both frames are on the carrying body: a rigid change of frame
+        try:
+            _, pose = est._pose(frame)
+        except ValueError as exc:
+            return None, f"configured load data are in frame '{frame}', the estimate in '{est.frame}': not compared " \
+                         f"({exc})"
+        rel = np.linalg.solve(est.frame_pose, pose)            # the configured frame in the estimate's
+        com, inertia = rel[:3, :3] @ com + rel[:3, 3], rel[:3, :3] @ inertia @ rel[:3, :3].T
+        note = f"configured load data written in frame '{frame}', compared here in frame '{est.frame}'"
+    return dict(zip(est.values, vector(mass, com, inertia), strict=True)), note
 
 
 def _estimate_table(est, configured):
