@@ -86,7 +86,7 @@ def products_to_sums(terms: list[tuple[tuple[int, ...], Any]], gens: list[sp.Exp
     for monom, coeff in terms:
         for (kind, vector), share in _fourier(tuple(monom), tuple(factors), len(angles)):
             parts[(kind, vector)].append((share, coeff))
-    out = defaultdict(list)
+    out: defaultdict[Any, list[Any]] = defaultdict(list)
     for (kind, vector), pieces in parts.items():
         if kind == "1":
             key, sign = sp.S.One, 1
