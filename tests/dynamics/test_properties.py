@@ -10,6 +10,7 @@ import os
 
 import numpy as np
 import pytest
+from newton_euler_reference import central
 
 import nedyn
 from nedyn import Body, Robot
@@ -103,6 +104,31 @@ def test_mdot_minus_2c_is_skew_symmetric_by_finite_differences(case):
     mdot = (nedyn.mass_matrix(robot, q + h * qd) - nedyn.mass_matrix(robot, q - h * qd)) / (2 * h)
     s = mdot - 2 * nedyn.coriolis_matrix(robot, q, qd)
     np.testing.assert_allclose(s + s.T, 0.0, atol=1e-6 * max(1.0, np.abs(mdot).max()))
+
+
+def _scaled(actual, expected, tol):
+    np.testing.assert_allclose(actual, expected, rtol=0, atol=tol * max(1.0, np.abs(expected).max()))
+
+
+@PROPERTY
+@given(robot_and_state())
+def test_the_derivatives_equal_the_finite_differences(case):
+    """dtau/d(q, qd, qdd) and dqdd/d(q, qd, tau) against central differences of inverse and forward dynamics
+    (friction and armature included), C against the Christoffel symbols of M by differences of mass_matrix."""
+    robot, (q, qd, qdd) = case
+    n = robot.n
+    ours = nedyn.inverse_dynamics_derivatives(robot, q, qd, qdd)
+    for which, got in enumerate((ours.dtau_dq, ours.dtau_dqd, ours.M)):
+        _scaled(got, central(lambda a, b, c: nedyn.inverse_dynamics(robot, a, b, c), (q, qd, qdd), which, n), 1e-6)
+    # forward dynamics: differences of qdd lose what cond(M) amplifies
+    forward = nedyn.forward_dynamics_derivatives(robot, q, qd, ours.tau)
+    tol = 1e-6 * max(1.0, 1e-3 * np.linalg.cond(ours.M))
+    for which, got in enumerate((forward.dqdd_dq, forward.dqdd_dqd, forward.Minv)):
+        _scaled(got, central(lambda a, b, c: nedyn.forward_dynamics(robot, a, b, c), (q, qd, ours.tau), which, n),
+                tol)
+    dm = central(lambda a, b, c: nedyn.mass_matrix(robot, a), (q, qd, qdd), 0, n)      # dm[i, j, k] = dM_ij/dq_k
+    christoffel = 0.5 * (dm + np.transpose(dm, (0, 2, 1)) - np.transpose(dm, (2, 1, 0)))
+    _scaled(nedyn.coriolis_matrix(robot, q, qd), christoffel @ qd, 1e-6)
 
 
 @PROPERTY

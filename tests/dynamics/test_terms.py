@@ -50,32 +50,14 @@ def test_mass_matrix_velocity_terms_gravity_match_pinocchio(name, rng):
 
 
 @pytest.mark.parametrize("name", ROBOTS)
-def test_coriolis_matrix_entry_by_entry_against_pinocchio(name, rng):
-    """C is not unique.  Entry by entry, nedyn's C and Pinocchio's computeCoriolisMatrix (the Christoffel
-    matrix) differ by an S with S qd = 0 and S + S^T = 0, so both give the same C qd and the same skew
-    dM/dt - 2C; that is what is claimed and checked here (the equality is the test below)."""
+def test_coriolis_matrix_equals_pinocchios_christoffel_matrix(name, rng):
+    """Entry by entry (this was a strict xfail while C was another valid factorisation: entries differed by up
+    to 1.2 on the UR5 and 12.4 on the Panda)."""
     robot, model = _models(name)
     data = model.createData()
     q, qd = _states(rng, robot, 10)
     big_c = nedyn.coriolis_matrix(robot, q, qd)
     for k in range(10):
-        expected = pin.computeCoriolisMatrix(model, data, pin_config(model, q[k]), qd[k])
-        s = big_c[k] - expected
-        scale = max(1.0, float(np.abs(expected).max()))
-        np.testing.assert_allclose(s @ qd[k], 0.0, atol=1e-9 * scale * max(1.0, np.abs(qd[k]).max()))
-        np.testing.assert_allclose(s + s.T, 0.0, atol=1e-9 * scale)
-
-
-@pytest.mark.xfail(strict=True, reason="nedyn's C is a valid factorisation but not the Christoffel matrix "
-                                       "Pinocchio returns (measured: entries differ by up to 1.2 on the UR5, "
-                                       "12.4 on the Panda); reported to the kernels' owner")
-@pytest.mark.parametrize("name", ["ur5"])
-def test_coriolis_matrix_equals_pinocchios_christoffel_matrix(name, rng):
-    robot, model = _models(name)
-    data = model.createData()
-    q, qd = _states(rng, robot, 5)
-    big_c = nedyn.coriolis_matrix(robot, q, qd)
-    for k in range(5):
         _close(big_c[k], pin.computeCoriolisMatrix(model, data, pin_config(model, q[k]), qd[k]))
 
 

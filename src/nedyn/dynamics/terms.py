@@ -5,8 +5,8 @@
 with the joint armature on M's diagonal.  Every function takes ``(n,)`` or ``(..., n)``
 arrays (leading shapes broadcast) and returns the same leading shape: ``(..., n)``
 vectors, ``(..., n, n)`` matrices, ``(...)`` energies.  The mass matrix comes from the
-composite rigid body algorithm (:mod:`nedyn.kernels.crba`), C from the spatial composite
-form in :mod:`nedyn.kernels.coriolis`, g and the velocity terms from the Newton-Euler
+composite rigid body algorithm (:mod:`nedyn.kernels.crba`), C (the Christoffel matrix) from
+the recursion of :mod:`nedyn.kernels.coriolis`, g and the velocity terms from the Newton-Euler
 recursion itself (:func:`nedyn.inverse_dynamics`).
 """
 
@@ -51,12 +51,19 @@ def mass_matrix(robot: Robot, q: ArrayLike) -> NDArray[np.float64]:
 
 
 def coriolis_matrix(robot: Robot, q: ArrayLike, qd: ArrayLike) -> NDArray[np.float64]:
-    """Coriolis and centrifugal matrix C(q, qd) with C qd the velocity terms and dM/dt - 2C skew-symmetric.
+    """Coriolis and centrifugal matrix C(q, qd) of the Christoffel symbols of the first kind of M.
 
-    C is not unique; this one, built from spatial composite inertias, has dM/dt = C + C^T.  It
-    is not the matrix of the Christoffel symbols (Pinocchio's ``computeCoriolisMatrix``, the
-    symbolic ``EquationsOfMotion.C``): individual entries differ (by up to 1.2 N m s on the UR5),
-    while C qd, the velocity torques, are the same.  Friction is not part of C.
+    C_ij = sum_k c_ijk qd_k with c_ijk = (dM_ij/dq_k + dM_ik/dq_j - dM_jk/dq_i) / 2: the matrix of
+    the textbooks, of passivity-based controllers, of the symbolic ``EquationsOfMotion.C`` and of
+    Pinocchio's ``computeCoriolisMatrix``, by an O(n^2) recursion over the tree (Echeandia and
+    Wensing, 2021).  C qd are the velocity terms of the torques, dM/dt = C + C^T (so dM/dt - 2C is
+    skew-symmetric), and dtau/dqd = 2 C plus viscous friction.  Friction is not part of C.
+
+    Parameters
+    ----------
+    robot : nedyn.Robot
+    q, qd : array_like, shape (n,) or (..., n)
+        Joint positions (rad, m) and velocities (rad/s, m/s); leading shapes broadcast.
 
     Returns
     -------

@@ -1,163 +1,101 @@
-"""Coriolis matrix and the energies of the arm (numba kernels).
+"""The Christoffel-consistent Coriolis matrix and the energies of the arm (numba kernels).
 
-Coriolis matrix.  With J_k the Jacobian of body k's spatial velocity v_k = J_k qd and I_k
-its spatial inertia, both in world coordinates about the world origin,
+Coriolis matrix.  C_ij = sum_k c_ijk qd_k with c_ijk = (dM_ij/dq_k + dM_ik/dq_j - dM_jk/dq_i) / 2,
+the Christoffel symbols of the first kind of M(q): the matrix of the textbooks, of
+passivity-based controllers, of the symbolic ``EquationsOfMotion.C`` and of Pinocchio's
+``computeCoriolisMatrix``.  Because tau(q, qd, qdd) is quadratic in qd through
+sum_jk c_ijk qd_j qd_k with c_ijk = c_ikj, its derivative is dtau/dqd = 2 C (+ viscous friction):
+C is half of the velocity columns of :mod:`nedyn.kernels.columns`, from the composites of the
+inertia and its variation only (no accelerations, no forces), O(n d) over the tree (d its depth).
+In spatial terms C = sum_k J_k^T (Y_k Jd_k + B_k J_k) with B_k = D(v_k) / 2 (Echeandia and
+Wensing, 2021; Pinocchio computes the same); dM/dt = C + C^T and C qd are the velocity terms of
+the Newton-Euler bias.
 
-    C = sum_k J_k^T (I_k Jd_k + (v_k x*) I_k J_k)
-
-gives C qd = the velocity terms of the Newton-Euler bias, and M' - 2C is skew-symmetric
-because d/dt I_k = (v_k x*) I_k - I_k (v_k x).  Column j of J_k is joint j's axis S_j for
-every ancestor j of k (and Jd_k's is S_j' = v_j x S_j), so the sum over k collapses into
-composites over subtrees, I^C_i = sum I_k and Q^C_i = sum (v_k x*) I_k, built tips first:
-
-    C[j, i] = S_j . (I^C_i S_i' + Q^C_i S_i)            j an ancestor of i, or j = i
-    C[i, j] = (I^C_i S_i) . S_j' + (Q^C_i^T S_i) . S_j   j a strict ancestor of i
-
-(Featherstone's spatial algebra; the same factorisation as Echeandia and Wensing, 2021.)
-Spatial vectors are (angular; linear).  A rigid body's inertia about the world origin is
-kept as (m, h = m c, I_O) in world axes, so summing composites needs no transforms, and
-with v = (w; vo) the 6x6 (v x*) I is kept as four 3x3 blocks:
-
-    Q11 = [w x] I_O - [vo x][h x]    Q12 = [w x][h x] + m [vo x]
-    Q21 = -[w x][h x]                Q22 = m [w x]          ([a x][b x] = b a^T - (a.b) 1)
+Energies.  T = sum_k 1/2 (m_k |v_ck|^2 + w_k . I_k w_k) + 1/2 armature qd^2 and V = -sum_k m_k g . c_k,
+from the body-frame forward pass of :mod:`nedyn.kernels.rne`.
 """
 
-import numpy as np
 from numba import njit
 
+from nedyn.kernels.columns import joint_vectors, velocity_pair
 from nedyn.kernels.common import (
     BAD_SHAPE,
-    HELPER,
     INLINE,
     JIT,
     NONFINITE,
     OK,
-    PRISMATIC,
     body_inertial,
     gravity_of,
     joint_friction,
-    joint_geometry,
     n_bodies,
     nonfinite,
     parent_of,
 )
-from nedyn.kernels.crba import COMPOSITE, inertia_times, load_inertia, store_world_inertia, world_axis
-from nedyn.kernels.rne import P_W, ROT_W, V, W, forward_pass, workspace
+from nedyn.kernels.passes import (
+    DA,
+    INERTIAL_ROWS,
+    MASS,
+    NO,
+    RR,
+    SA,
+    VF,
+    YES,
+    YS,
+    composite_pass,
+    get,
+    kinematics_pass,
+    load6,
+)
+from nedyn.kernels.passes import workspace as world_workspace
+from nedyn.kernels.rne import P_W, ROT_W, V, W, finite, forward_pass, workspace
+from nedyn.kernels.spatial import dot6
 from nedyn.kernels.spec import KernelSpec
-from nedyn.kernels.vec3 import load, load_mat, mm, mtv, mv, vadd, vcross, vdot
-
-
-@njit(**HELPER)
-def coriolis_workspace(n):
-    """Per-body world-frame scratch: S and S' (n+1, 12), composite inertia (n+1, 13), Q^C (n+1, 36)."""
-    return np.zeros((n + 1, 12)), np.zeros((n + 1, COMPOSITE)), np.zeros((n + 1, 36))
-
-
-@njit(**HELPER)
-def _skew(a):
-    return ((0.0, -a[2], a[1]), (a[2], 0.0, -a[0]), (-a[1], a[0], 0.0))
-
-
-@njit(**HELPER)
-def _cross_cross(a, b):
-    """[a x][b x] = b a^T - (a.b) 1."""
-    d = vdot(a, b)
-    return ((b[0] * a[0] - d, b[0] * a[1], b[0] * a[2]),
-            (b[1] * a[0], b[1] * a[1] - d, b[1] * a[2]),
-            (b[2] * a[0], b[2] * a[1], b[2] * a[2] - d))
-
-
-@njit(**HELPER)
-def _load_block(arr, k, o):
-    return ((arr[k, o], arr[k, o + 1], arr[k, o + 2]), (arr[k, o + 3], arr[k, o + 4], arr[k, o + 5]),
-            (arr[k, o + 6], arr[k, o + 7], arr[k, o + 8]))
-
-
-@njit(**HELPER)
-def _load6(arr, k, o):
-    return (arr[k, o], arr[k, o + 1], arr[k, o + 2]), (arr[k, o + 3], arr[k, o + 4], arr[k, o + 5])
+from nedyn.kernels.vec3 import load, load_mat, mv, vadd, vcross, vdot
 
 
 @njit(**INLINE)
-def coriolis_sample(model, q, qd, ws, cws, cor):
-    """C(q, qd) (n, n) into ``cor`` for one state; NONFINITE for a non-finite q or qd."""
-    if nonfinite(q) or nonfinite(qd):
-        return NONFINITE
+def christoffel_sample(model, q, qd, ws, cor):
+    """C(q, qd) (n, n) into ``cor``; NONFINITE for a non-finite result."""
     n = n_bodies(model)
-    motion, icomp, qcomp = cws
-    forward_pass(model, q, qd, qd, ws, True, True)     # only poses and velocities are used
-    rot_w, p_w, w, v = ws[ROT_W:ROT_W + 3], ws[P_W], ws[W], ws[V]
+    kinematics_pass(model, q, qd, ws)
+    composite_pass(model, ws, MASS, INERTIAL_ROWS)
     for i in range(n):
-        k = i + 1
-        rw, pw = load_mat(rot_w, k), load(p_w, k)
-        # spatial velocity about the world origin: (w_w ; v_w + p_w x w_w)
-        ww = mv(rw, load(w, k))
-        vo = vadd(mv(rw, load(v, k)), vcross(pw, ww))
-        _, _, u, kind = joint_geometry(model, i)
-        sa, sl = world_axis(u, kind == PRISMATIC, rw, pw)
-        # S' = v x S (motion cross product)
-        sda, sdl = vcross(ww, sa), vadd(vcross(ww, sl), vcross(vo, sa))
-        for r in range(3):
-            motion[k, r], motion[k, 3 + r], motion[k, 6 + r], motion[k, 9 + r] = sa[r], sl[r], sda[r], sdl[r]
-        m, c, inertia = body_inertial(model, i)
-        store_world_inertia(icomp, k, m, c, inertia, rw, pw)       # the body's inertia about the world origin
-        m, h, io = load_inertia(icomp, k)
-        wh = _cross_cross(ww, h)
-        vh = _cross_cross(vo, h)
-        wio = mm(_skew(ww), io)
-        svo, sww = _skew(vo), _skew(ww)
-        for r in range(3):
-            for c in range(3):
-                qcomp[k, 3 * r + c] = wio[r][c] - vh[r][c]
-                qcomp[k, 9 + 3 * r + c] = wh[r][c] + m * svo[r][c]
-                qcomp[k, 18 + 3 * r + c] = -wh[r][c]
-                qcomp[k, 27 + 3 * r + c] = m * sww[r][c]
         for j in range(n):
             cor[i, j] = 0.0
-    for i in range(n - 1, -1, -1):
-        k, kp = i + 1, parent_of(model, i) + 1
-        m, h, io = load_inertia(icomp, k)
-        q11, q12 = _load_block(qcomp, k, 0), _load_block(qcomp, k, 9)
-        q21, q22 = _load_block(qcomp, k, 18), _load_block(qcomp, k, 27)
-        sa, sl = _load6(motion, k, 0)
-        sda, sdl = _load6(motion, k, 6)
-        fa, fl = inertia_times(m, h, io, sda, sdl)
-        fa, fl = vadd(fa, vadd(mv(q11, sa), mv(q12, sl))), vadd(fl, vadd(mv(q21, sa), mv(q22, sl)))
-        ga, gl = inertia_times(m, h, io, sa, sl)
-        ha, hl = vadd(mtv(q11, sa), mtv(q21, sl)), vadd(mtv(q12, sa), mtv(q22, sl))
-        cor[i, i] = vdot(sa, fa) + vdot(sl, fl)
+    for i in range(n):
+        k = i + 1
+        joint_vectors(ws, k, NO, YES, NO)
+        sa, sl = load6(ws, SA, k)
+        ysn, ysf = load6(ws, YS, k)
+        vfn, vff = load6(ws, VF, k)
+        rr = get(ws, RR, k)
+        cor[i, i] = 0.5 * dot6(sa, sl, vfn, vff)
         j = parent_of(model, i)
         while j >= 0:
-            ja, jl = _load6(motion, j + 1, 0)
-            jda, jdl = _load6(motion, j + 1, 6)
-            cor[j, i] = vdot(ja, fa) + vdot(jl, fl)
-            cor[i, j] = vdot(ga, jda) + vdot(gl, jdl) + vdot(ha, ja) + vdot(hl, jl)
+            ja, jl = load6(ws, SA, j + 1)
+            da, dl = load6(ws, DA, j + 1)
+            upper, lower = velocity_pair(ysn, ysf, vfn, vff, rr, ja, jl, da, dl)
+            cor[j, i], cor[i, j] = 0.5 * upper, 0.5 * lower
             j = parent_of(model, j)
-        if kp > 0:
-            for r in range(COMPOSITE):
-                icomp[kp, r] += icomp[k, r]
-            for r in range(36):
-                qcomp[kp, r] += qcomp[k, r]
-    return OK
+    return OK if finite(cor.reshape(cor.size)) else NONFINITE
 
 
 @njit(**JIT)
-def coriolis_single(model, q, qd, cor):
-    """Coriolis matrix of one state; a status code (BAD_SHAPE for wrong lengths)."""
+def christoffel_single(model, q, qd, cor):
+    """C of one state; BAD_SHAPE for wrong lengths."""
     n = n_bodies(model)
     if q.shape[0] != n or qd.shape[0] != n or cor.shape[0] != n or cor.shape[1] != n:
         return BAD_SHAPE
-    return coriolis_sample(model, q, qd, workspace(model), coriolis_workspace(n), cor)
+    return christoffel_sample(model, q, qd, world_workspace(model), cor)
 
 
 @njit(**JIT)
-def coriolis_block(model, q, qd, cor, start, stop):
-    """Coriolis matrices of samples start..stop-1 into cor (N, n, n).  Returns (status, first bad sample)."""
-    ws, cws = workspace(model), coriolis_workspace(n_bodies(model))
+def christoffel_block(model, q, qd, cor, start, stop):
+    """C of samples start..stop-1 into cor (N, n, n); returns (status, first bad sample)."""
+    ws = world_workspace(model)
     for s in range(start, stop):
-        status = coriolis_sample(model, q[s], qd[s], ws, cws, cor[s])
-        if status != OK:
-            return status, s
+        if christoffel_sample(model, q[s], qd[s], ws, cor[s]) != OK:
+            return NONFINITE, s
     return OK, 0
 
 
@@ -205,6 +143,6 @@ def energy_block(model, q, qd, out, start, stop):
 
 
 # The specs of the entry points (nedyn.kernels.spec).
-CORIOLIS = KernelSpec(coriolis_single, coriolis_block, ("q", "qd"), (("n", "n"),),
+CORIOLIS = KernelSpec(christoffel_single, christoffel_block, ("q", "qd"), (("n", "n"),),
                       overflow="Coriolis matrix overflowed")
 ENERGIES = KernelSpec(energy_single, energy_block, ("q", "qd"), ((2,),), overflow="energies overflowed")

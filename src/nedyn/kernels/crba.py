@@ -50,8 +50,9 @@ from nedyn.kernels.rne import (
     joint_transform,
     workspace,
 )
+from nedyn.kernels.spatial import inertia_times, world_axis, world_inertia
 from nedyn.kernels.spec import KernelSpec
-from nedyn.kernels.vec3 import load, load_mat, mm, mt, mv, store, store_mat, vadd, vcross, vdot, vscale, vsub
+from nedyn.kernels.vec3 import load, load_mat, mm, mv, store, store_mat, vadd, vdot
 
 # A pivot below this fraction of the largest diagonal entry of M is taken as zero.
 PIVOT_RTOL = 1e-12
@@ -76,30 +77,14 @@ def load_inertia(comp, k):
 
 @njit(**HELPER)
 def store_world_inertia(comp, k, m, c, inertia, rw, pw):
-    """comp[k] = (m, m c_w, I_O): a body's inertia about the world origin, world axes, at pose (rw, pw)."""
-    cw = vadd(mv(rw, c), pw)
-    io = mm(mm(rw, inertia), mt(rw))
-    cc = vdot(cw, cw)
+    """comp[k] = (m, m c_w, I_O): a body's inertia about the world origin, world axes, at pose (rw, pw)
+    (:func:`nedyn.kernels.spatial.world_inertia`)."""
+    m, h, io = world_inertia(m, c, inertia, rw, pw)
     comp[k, 0] = m
     for r in range(3):
-        comp[k, 1 + r] = m * cw[r]
+        comp[k, 1 + r] = h[r]
         for col in range(3):
-            comp[k, 4 + 3 * r + col] = io[r][col] - m * cw[r] * cw[col] + (m * cc if r == col else 0.0)
-
-
-@njit(**HELPER)
-def world_axis(u, prismatic, rw, pw):
-    """A joint's motion axis S = (sa ; sl) about the world origin, world axes (pose rw, pw)."""
-    uw = mv(rw, u)
-    if prismatic:
-        return (0.0, 0.0, 0.0), uw
-    return uw, vcross(pw, uw)     # revolute about the line through pw: (u ; pw x u)
-
-
-@njit(**HELPER)
-def inertia_times(m, h, io, xa, xl):
-    """I x for a rigid-body inertia (m, h, I_O) and a motion (xa ; xl): (I_O xa + h x xl ; m xl - h x xa)."""
-    return vadd(mv(io, xa), vcross(h, xl)), vsub(vscale(m, xl), vcross(h, xa))
+            comp[k, 4 + 3 * r + col] = io[r][col]
 
 
 @njit(**INLINE)

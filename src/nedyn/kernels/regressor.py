@@ -14,6 +14,12 @@ forward pass (:func:`nedyn.kernels.rne.forward_pass`).  Each of the ten unit par
 gives one such wrench; the backward loop carries it from body ``j`` through every joint
 on the way to the base (f_p = R f, n_p = R n + p x R f) and projects it on each joint's
 axis, exactly as the RNE backward pass does for the summed wrenches.
+
+The payload sensitivity is that walk for one body, keeping the wrenches: a payload fixed to
+body ``b`` adds to every joint that carries b a wrench linear in its ten parameters, so the
+joint loads per unit parameter (``sens (n, 6, 10)``: force, moment about joint i's origin) and
+the torques per unit parameter (``dtau (n, 10)``, b's columns of Y) are exact derivatives:
+loads(robot with payload pi on b) = loads(robot) + sens pi, for any pi.
 """
 
 import numpy as np
@@ -32,9 +38,9 @@ from nedyn.kernels.common import (
     nonfinite,
     parent_of,
 )
-from nedyn.kernels.rne import ROT, WD, A, P, W, forward_pass, parent_share, workspace
+from nedyn.kernels.rne import ROT, ROT_W, WD, A, P, W, forward_pass, parent_share, workspace
 from nedyn.kernels.spec import KernelSpec
-from nedyn.kernels.vec3 import load, load_mat, vadd, vcross, vdot
+from nedyn.kernels.vec3 import load, load_mat, mv, vadd, vcross, vdot
 
 # (row, col) of the symmetric unit inertia of parameters 4..9: Ixx, Ixy, Iyy, Ixz, Iyz, Izz
 _IDX = ((0, 0), (0, 1), (1, 1), (0, 2), (1, 2), (2, 2))
@@ -142,6 +148,59 @@ def payload_gram(model, q, qd, qdd, link, G):
     return OK
 
 
-# The spec of the entry points (nedyn.kernels.spec): ten columns per body, two more per joint with friction.
+@njit(**INLINE)
+def sensitivity_sample(model, q, qd, qdd, ws, sens, dtau, body, world):
+    """sens (n, 6, 10) and dtau (n, 10) of one state for parameters of body ``body`` (about its origin,
+    its axes); the loads in world axes or joint i's own.  NONFINITE for a non-finite result."""
+    forward_pass(model, q, qd, qdd, ws, world, False)
+    p, w, wd, a, rot, rot_w = ws[P], ws[W], ws[WD], ws[A], ws[ROT:ROT + 3], ws[ROT_W:ROT_W + 3]
+    flat_sens, flat_tau = sens.reshape(sens.size), dtau.reshape(dtau.size)
+    flat_sens[:] = 0.0      # joints that do not carry the body keep zeros
+    flat_tau[:] = 0.0
+    wb, wdb, ab = load(w, body + 1), load(wd, body + 1), load(a, body + 1)
+    for par in range(10):
+        f, m = unit_wrench(par, wb, wdb, ab)
+        i = body
+        while True:     # through the body's joint and every joint that carries it
+            _, _, u, kind = joint_geometry(model, i)
+            dtau[i, par] = vdot(u, f) if kind == PRISMATIC else vdot(u, m)
+            fo, mo = f, m
+            if world:
+                rw = load_mat(rot_w, i + 1)
+                fo, mo = mv(rw, f), mv(rw, m)
+            for c in range(3):
+                sens[i, c, par] = fo[c]
+                sens[i, 3 + c, par] = mo[c]
+            parent = parent_of(model, i)
+            if parent < 0:
+                break
+            f, m = parent_share(load_mat(rot, i + 1), load(p, i + 1), f, m)
+            i = parent
+    return NONFINITE if nonfinite(flat_sens) else OK
+
+
+@njit(**JIT)
+def sensitivity_single(model, q, qd, qdd, sens, dtau, body, world):
+    """The payload sensitivity of one state; BAD_SHAPE for wrong lengths or a body out of range."""
+    n = n_bodies(model)
+    if q.shape[0] != n or qd.shape[0] != n or qdd.shape[0] != n or sens.shape[0] != n or dtau.shape[0] != n \
+            or body < 0 or body >= n:
+        return BAD_SHAPE
+    return sensitivity_sample(model, q, qd, qdd, workspace(model), sens, dtau, body, world)
+
+
+@njit(**JIT)
+def sensitivity_block(model, q, qd, qdd, sens, dtau, body, world, start, stop):
+    """The payload sensitivity of samples start..stop-1; returns (status, first bad sample)."""
+    ws = workspace(model)
+    for s in range(start, stop):
+        if sensitivity_sample(model, q[s], qd[s], qdd[s], ws, sens[s], dtau[s], body, world) != OK:
+            return NONFINITE, s
+    return OK, 0
+
+
+# The specs of the entry points (nedyn.kernels.spec): ten columns per body, two more per joint with friction.
 REGRESSOR = KernelSpec(regressor_single, regressor_block, ("q", "qd", "qdd"), (("n", "(12 if friction else 10) * n"),),
                        (("friction", "boolean"),), overflow="regressor")
+PAYLOAD_SENSITIVITY = KernelSpec(sensitivity_single, sensitivity_block, ("q", "qd", "qdd"), (("n", 6, 10), ("n", 10)),
+                                 (("body", "int64"), ("world", "boolean")), overflow="payload sensitivity")

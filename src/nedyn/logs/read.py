@@ -70,7 +70,7 @@ def read_log(path: str | os.PathLike[str], robot: Robot | None = None, format: s
         (converted to rad; prismatic joints untouched; needs ``robot``).
     topic : str, optional
         ROS 2 bags: the ``sensor_msgs/msg/JointState`` topic (default ``/joint_states``).
-    resample : float or (M,) array, optional
+    resample : float or (k,) array, optional
         Rate (Hz) of a uniform grid to interpolate onto (for jittery, uneven or unsorted
         stamps), or the stamps of a grid (another log's ``t``: an unloaded run onto the loaded
         one's); see :meth:`Log.resample`.
