@@ -2,13 +2,14 @@
 
 :func:`simulate` integrates the forward dynamics in time; :func:`quintic` and :func:`spline`
 give reference motions; :class:`ComputedTorque` and :class:`PDGravity` close the loop with
-a model of the arm that may differ from the simulated plant.
+a model of the arm that may differ from the simulated plant, :class:`LinearQuadratic` holds an
+equilibrium (an LQR gain on the model's linearisation).
 """
 
-from nedyn.simulation.controllers import ComputedTorque, PDGravity
+from nedyn.simulation.controllers import ComputedTorque, LinearQuadratic, PDGravity
 from nedyn.simulation.result import LimitEvent, SimulationResult
 from nedyn.simulation.simulate import simulate, torque_profile
 from nedyn.simulation.trajectory import Quintic, Spline, Trajectory, constant, quintic, spline
 
-__all__ = ["ComputedTorque", "LimitEvent", "PDGravity", "Quintic", "SimulationResult", "Spline", "Trajectory",
-           "constant", "quintic", "simulate", "spline", "torque_profile"]
+__all__ = ["ComputedTorque", "LimitEvent", "LinearQuadratic", "PDGravity", "Quintic", "SimulationResult", "Spline",
+           "Trajectory", "constant", "quintic", "simulate", "spline", "torque_profile"]
