@@ -144,3 +144,16 @@ def test_every_kind_of_vector_gives_the_same_single_call(arm):
     for variant in (strided[:, 1], readonly, q.astype(np.float32), [0.3, -0.2], tuple(q), q.reshape(1, 2)[0]):
         np.testing.assert_allclose(nedyn.inverse_dynamics(arm, variant, qd, qdd), expected, rtol=1e-6)
     assert nedyn.inverse_dynamics(arm, np.array([0, 0]), np.array([0, 0]), np.array([0, 0])).dtype == np.float64
+
+
+def test_batches_reach_the_compiled_block_read_only_whatever_the_caller_passes(arm, rng):
+    # numba compiles once per signature and a writable and a read-only array are two: a writable batch after a
+    # broadcast one (read-only) would compile the block a second time (3-7 s)
+    from nedyn.dynamics.derivatives import INVERSE
+    q = rng.normal(size=(3, 2))
+    nedyn.inverse_dynamics_derivatives(arm, q, q.copy(), q.copy())          # writable arrays
+    nedyn.inverse_dynamics_derivatives(arm, q, np.zeros(2), q[0])          # broadcast: read-only
+    nedyn.inverse_dynamics_derivatives(arm, q, q, q, f_ext=np.zeros((3, 2, 6)))
+    count = len(INVERSE.spec.states) + 1                                    # the states, then f_ext
+    for signature in INVERSE.spec.block.signatures:
+        assert not any(arg.mutable for arg in signature[1:1 + count]), signature

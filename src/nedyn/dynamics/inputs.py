@@ -102,7 +102,7 @@ def broadcast_batch(arrays: Sequence[np.ndarray], names: Sequence[str], trailing
     ``out_size`` the number of floats the caller will write per sample (for the memory check).
     """
     if all(a.ndim == len(t) for a, t in zip(arrays, trailing, strict=True)):   # one sample: no broadcasting to do
-        return (), [np.ascontiguousarray(a)[None] for a in arrays]
+        return (), [_read_only(np.ascontiguousarray(a)[None]) for a in arrays]
     leads = [a.shape[: a.ndim - len(t)] for a, t in zip(arrays, trailing, strict=True)]
     try:
         batch = np.broadcast_shapes(*leads)
@@ -116,9 +116,18 @@ def broadcast_batch(arrays: Sequence[np.ndarray], names: Sequence[str], trailing
         raise ValueError(f"batch shapes {desc} broadcast to {batch} = {count:,} samples: about "
                          f"{need / 2**30:,.0f} GiB of arrays, more than this machine's "
                          f"{MEMORY_BYTES / 2**30:,.0f} GiB; split the batch")
-    flat = [np.ascontiguousarray(np.broadcast_to(a, batch + tuple(t)).reshape((count,) + tuple(t)))
+    flat = [_read_only(np.ascontiguousarray(np.broadcast_to(a, batch + tuple(t)).reshape((count,) + tuple(t))))
             for a, t in zip(arrays, trailing, strict=True)]
     return batch, flat
+
+
+def _read_only(arr: np.ndarray) -> np.ndarray:
+    """A read-only view of ``arr``.  The batch inputs always reach the compiled blocks read-only (a broadcast
+    is; a copy or a single sample would not be): numba compiles a function once per signature, and a
+    writable and a read-only array are two signatures, so mixing them compiled each block twice (3-7 s)."""
+    view = arr.view()
+    view.flags.writeable = False
+    return view
 
 
 def states_and_wrenches(states: Sequence[ArrayLike], names: Sequence[str], n: int, f_ext: ArrayLike | None,
@@ -139,7 +148,7 @@ def states_and_wrenches(states: Sequence[ArrayLike], names: Sequence[str], n: in
         arrays.append(fe)
         trailing.append((n, 6))
     batch, flat = broadcast_batch(arrays, names, trailing, out_size)
-    fext = flat.pop() if f_ext is not None else np.zeros((0, n, 6))
+    fext = flat.pop() if f_ext is not None else _read_only(np.zeros((0, n, 6)))
     return batch, flat, fext
 
 
