@@ -20,7 +20,7 @@ as 0 too).  Armature on M's diagonal.
 import numpy as np
 from numba import njit
 
-from nedyn.kernels.common import HELPER, INLINE, joint_friction, n_bodies, parent_of
+from nedyn.kernels.common import HELPER, joint_friction, n_bodies, parent_of
 from nedyn.kernels.passes import (
     C0,
     DA,
@@ -106,7 +106,7 @@ def velocity_pair(ysn, ysf, vfn, vff, rr, ja, jl, da, dl):
     return dot6(ja, jl, vfn, vff), 2.0 * dot6(ysn, ysf, da, dl) + vdot(rr, ja)
 
 
-@njit(**INLINE)
+@njit(**HELPER)
 def tau_columns(model, qd, qdd, ws, tau, dq, dv, mass, with_q, with_v, with_drift):
     """tau (n,) always; dtau/dq ``with_q``; dtau/dqd and M ``with_v`` (n, n each), from the composites.
 

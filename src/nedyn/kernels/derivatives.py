@@ -117,10 +117,26 @@ def negated_products(a, b, c, out_b, out_c):
                 out_c[i, j] -= aik * c[k, j]
 
 
+@njit(**HELPER)
+def accelerations(model, factor, minv, scratch, tau, bias, qdd):
+    """qdd = M^-1 (tau - b) with M^-1 into ``minv``, from M (in ``factor``, factored in place); SINGULAR for a
+    singular M."""
+    status = ltl_factor(model, factor)
+    if status != OK:
+        return status
+    inverse_from_factor(factor, minv, scratch)
+    n = factor.shape[0]
+    for i in range(n):
+        total = 0.0
+        for j in range(n):
+            total += minv[i, j] * (tau[j] - bias[j])
+        qdd[i] = total
+    return OK
+
+
 @njit(**INLINE)
 def fd_derivatives_sample(model, q, qd, tau, fext, fext_world, ws, mats, vecs, qdd, out):
     """qdd = FD(q, qd, tau) and (dqdd/dq, dqdd/dqd, M^-1) of one state; SINGULAR or NONFINITE as forward dynamics."""
-    n = n_bodies(model)
     drift = fext_world and fext.shape[0] > 0
     dq, dv, factor, scratch = mats[0], mats[1], mats[2], mats[3]
     acc, bias = vecs[0], vecs[1]             # acc: zeros, then the accelerations
@@ -128,21 +144,14 @@ def fd_derivatives_sample(model, q, qd, tau, fext, fext_world, ws, mats, vecs, q
     for stage in range(2):      # the passes written (and inlined) once: at qdd = 0, then at qdd = FD(q, qd, tau)
         first = stage == 0
         acceleration_pass(model, qd, acc, fext, fext_world, ws)
-        if first:
-            composite_pass(model, ws, MASS, ALL_ROWS if drift else FORCE_ROWS)
-        else:
-            composite_pass(model, ws, FN, FF + 1)          # only the forces change with qdd
+        # the first time every composite; then only the forces, which alone change with qdd
+        start, stop = (MASS, ALL_ROWS if drift else FORCE_ROWS) if first else (FN, FF + 1)
+        composite_pass(model, ws, start, stop)
         tau_columns(model, qd, acc, ws, bias, dq, dv, factor, not first, first, drift)  # b, dtau/dqd, M; dtau/dq
         if first:
-            status = ltl_factor(model, factor)
+            status = accelerations(model, factor, out[2], scratch, tau, bias, qdd)
             if status != OK:
                 return status
-            inverse_from_factor(factor, out[2], scratch)
-            for i in range(n):
-                total = 0.0
-                for j in range(n):
-                    total += out[2, i, j] * (tau[j] - bias[j])
-                qdd[i] = total
             acc = qdd
     negated_products(out[2], dq, dv, out[0], out[1])
     return OK if finite(qdd) and finite(out.reshape(out.size)) else NONFINITE
