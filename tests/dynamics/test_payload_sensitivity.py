@@ -61,6 +61,9 @@ def test_the_whole_payload_is_the_sensitivity_times_its_parameters(case, axes):
     _close(sens.wrench @ pi, loaded.wrench - bare.wrench)
     _close(sens.tau @ pi, loaded.tau - bare.tau)
     _close(sens.along(pi).moment, loaded.moment - bare.moment)
+    added = sens.added_to(bare, 2.5, com, inertia)
+    _close(added.wrench, loaded.wrench)
+    _close(added.tau, loaded.tau)
     assert sens.force.shape == sens.moment.shape == (5, robot.n, 3, 10)
 
 
@@ -96,3 +99,6 @@ def test_the_direction_of_one_kilogram_and_bad_arguments():
         nedyn.payload_sensitivity(arm, [0, 0], [np.nan, 0], [0, 0])
     with pytest.raises(ValueError, match="direction: expected 10 parameters"):
         nedyn.payload_sensitivity(arm, [0, 0], [0, 0], [0, 0]).along(np.ones(3))
+    with pytest.raises(ValueError, match="loads: expected loads in 'world' axes"):
+        sens = nedyn.payload_sensitivity(arm, [0, 0], [0, 0], [0, 0])
+        sens.added_to(nedyn.joint_loads(arm, [0, 0], [0, 0], [0, 0], axes="local"), 1.0)

@@ -122,6 +122,21 @@ class PayloadSensitivity:
             raise ValueError(f"direction: expected 10 parameters (Pinocchio's order), got shape {d.shape}")
         return JointLoads(self.tau @ d, self.wrench @ d, self.axes, self.robot, self.q)
 
+    def added_to(self, loads: JointLoads, mass: float, com: ArrayLike = (0.0, 0.0, 0.0),
+                 inertia: ArrayLike | None = None) -> JointLoads:
+        """``loads`` (of the same states and axes) with a payload added on the frame, exactly, without a new model.
+
+        ``mass`` (kg), ``com`` (m) and ``inertia`` (about the centre of mass, kg m^2) in the frame's axes,
+        as :meth:`nedyn.Robot.with_payload` takes them; a negative mass takes a payload away."""
+        if loads.axes != self.axes or loads.wrench.shape != self.wrench.shape[:-1]:
+            raise ValueError(f"loads: expected loads in {self.axes!r} axes of shape {self.wrench.shape[:-1]} (the "
+                             f"states of the sensitivity), got {loads.axes!r} {loads.wrench.shape}")
+        pi = float(mass) * point_mass_direction(com)
+        if inertia is not None:
+            pi[4:] += _six(np.asarray(inertia, dtype=float))
+        share = self.along(pi)
+        return JointLoads(loads.tau + share.tau, loads.wrench + share.wrench, self.axes, loads.robot, loads.q)
+
     def per_kg(self, com: ArrayLike = (0.0, 0.0, 0.0)) -> JointLoads:
         """The loads per kg of payload at ``com`` (m, the frame's axes): :meth:`along` the
         :func:`point_mass_direction`.  N/kg and N m/kg; exact for any mass, the loads being linear in it."""
