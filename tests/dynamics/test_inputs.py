@@ -167,6 +167,11 @@ NUMERIC = {
     "jacobian": lambda r, z: nedyn.jacobian(r, z),
     "frame_pose": lambda r, z: nedyn.frame_pose(r, z),
     "torque_terms": lambda r, z: nedyn.torque_terms(r, z, z, z),
+    "inverse_dynamics_derivatives": lambda r, z: nedyn.inverse_dynamics_derivatives(r, z, z, z),
+    "forward_dynamics_derivatives": lambda r, z: nedyn.forward_dynamics_derivatives(r, z, z, z),
+    "joint_loads_derivatives": lambda r, z: nedyn.joint_loads_derivatives(r, z, z, z),
+    "payload_sensitivity": lambda r, z: nedyn.payload_sensitivity(r, z, z, z),
+    "linearize": lambda r, z: nedyn.linearize(r, z, z, z),
 }
 
 
@@ -205,3 +210,16 @@ def test_a_symbolic_robot_gets_the_clear_message_at_once(name, make):
                                          r"need numbers: nedyn.symbolic.derive\(robot\) gives its equations of motion"):
         NUMERIC[name](robot, np.zeros(2))
     assert time.process_time() - start < 1.0
+
+
+def test_batches_reach_the_compiled_block_read_only_whatever_the_caller_passes(arm, rng):
+    # numba compiles once per signature and a writable and a read-only array are two: a writable batch after a
+    # broadcast one (read-only) would compile the block a second time (3-7 s)
+    from nedyn.dynamics.derivatives import INVERSE
+    q = rng.normal(size=(3, 2))
+    nedyn.inverse_dynamics_derivatives(arm, q, q.copy(), q.copy())          # writable arrays
+    nedyn.inverse_dynamics_derivatives(arm, q, np.zeros(2), q[0])          # broadcast: read-only
+    nedyn.inverse_dynamics_derivatives(arm, q, q, q, f_ext=np.zeros((3, 2, 6)))
+    count = len(INVERSE.spec.states) + 1                                    # the states, then f_ext
+    for signature in INVERSE.spec.block.signatures:
+        assert not any(arg.mutable for arg in signature[1:1 + count]), signature

@@ -77,7 +77,7 @@ def read_log(path: str | os.PathLike[str], robot: Robot | None = None, format: s
         ``qdd1_deg_s2``) are read as degrees without it (and refuse it).
     topic : str, optional
         ROS 2 bags: the ``sensor_msgs/msg/JointState`` topic (default ``/joint_states``).
-    resample : float or (M,) array, optional
+    resample : float or (k,) array, optional
         Rate (Hz) of a uniform grid to interpolate onto (for jittery, uneven or unsorted
         stamps), or the stamps of a grid (another log's ``t``: those within this log's span);
         see :meth:`Log.resample`.
