@@ -41,15 +41,17 @@ _EXPORTS = {
     ".logs.log": ("Log",),
     ".logs.read": ("read_log",),
     ".kernels.runner": ("get_num_threads", "set_num_threads"),
+    ".kernels.generated": ("specialize",),
     ".simulation": ("ComputedTorque", "PDGravity", "SimulationResult", "quintic", "simulate", "spline",
                     "torque_profile"),
     ".identification": ("BaseParameters", "FourierTrajectory", "IdentificationWarning", "LoadData", "PayloadEstimate",
                         "base_parameters", "excitation_trajectory", "identify_payload", "inertial_parameters",
                         "load_data_inertia", "regressor"),
+    ".export": ("codegen",),
 }
 _WHERE = {name: module for module, names in _EXPORTS.items() for name in names}
 _SUBPACKAGES = ("model", "kernels", "dynamics", "logs", "design", "identification", "simulation", "symbolic",
-                "plotting", "lecture", "cli")
+                "export", "plotting", "lecture", "cli")
 
 __all__ = sorted(_WHERE)
 

@@ -147,11 +147,12 @@ def worst_bearing_loads(robot, q, qd, qdd, bases, offset):
     batch, flat, _ = states_and_wrenches((q, qd, qdd), STATES, n, None)
     bases, offset = np.ascontiguousarray(bases, dtype=float), np.ascontiguousarray(offset, dtype=float)
     count = flat[0].shape[0]
+    # a specialised robot's generated block (nedyn.specialize) has the generic one's arguments
+    block = _lanes.worst_lanes_block if robot.generated is None else robot.generated.block_for(_lanes.worst_lanes_block)
 
     def part(start, stop):
         best, where = np.full((4, n), -np.inf), np.zeros((4, n), dtype=np.int64)
-        status, sample = watched_call(_lanes.worst_lanes_block, (model, *flat, bases, offset, best, where),
-                                      start, stop)
+        status, sample = watched_call(block, (model, *flat, bases, offset, best, where), start, stop)
         return status, sample, best, where
 
     parts = map_chunks(part, count)

@@ -12,6 +12,11 @@ declares beside its entry points, and every numeric wrapper calls one:
 3. anything else is checked, broadcast (``(..., n)`` leading shapes) and run in chunks by the
    batch runner (:meth:`Kernel.batched`, :mod:`nedyn.kernels.runner`).
 
+A specialised robot (:func:`nedyn.specialize`) carries generated kernels (``robot.generated``):
+the fast path then hands the call to the :class:`Kernel` of the generated spec that replaces this
+one (:meth:`Kernel.specialised`), or runs the generic path where none does.  The wrappers do not
+know which kind runs; on a generic robot the lookup is one attribute read.
+
 Results: one output is returned as an array, several as a tuple of arrays.
 
 A failure status becomes an exception: a non-finite result names the first non-finite input
@@ -20,6 +25,7 @@ A failure status becomes an exception: a non-finite result names the first non-f
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING, Any, NoReturn
@@ -35,7 +41,10 @@ from nedyn.kernels.runner import run
 from nedyn.kernels.spec import KernelSpec
 
 if TYPE_CHECKING:
+    from nedyn.kernels.generated import GeneratedKernels
     from nedyn.model.robot import Robot
+
+_SLOTS = itertools.count()      # one number per Kernel: its key in a specialised robot's ``calls``
 
 
 def fail(status: int, names: Sequence[str], flat: Sequence[np.ndarray], sample: int, batch: tuple[int, ...],
@@ -64,18 +73,32 @@ class Kernel:
         The lean single-sample entry.
     fast : callable
         ``fast(robot, *states, *flags)``: the outputs, by the lean entry when the states are plain
-        float64 vectors, else by :meth:`converted`.  Generated from the spec (see below).
+        float64 vectors, else by :meth:`converted`; for a specialised robot, by the generated
+        kernel's own fast path.  Generated from the spec (see below).
+    generic : callable
+        The same without the specialised robot's lookup (``fast`` of a generated kernel is this).
     """
 
-    def __init__(self, spec: KernelSpec) -> None:
+    def __init__(self, spec: KernelSpec, dispatch: bool = True) -> None:
         self.spec = spec
         self.names = spec.states + ("f_ext",)
+        self.slot = next(_SLOTS)
         flag_types = tuple(kind for _, kind in spec.flags)
         self.single = Lean(spec.single, spec.ranks, flag_types) if spec.single is not None else None
         self._shape_function = _shape_function(spec)
         self._allocate = _allocator(spec)       # (n, *flags) -> [the output arrays of one sample]
         self._shapes: dict[tuple[int, tuple[Any, ...]], tuple[tuple[int, ...], ...]] = {}   # (n, flags) -> shapes
-        self.fast: Callable[..., Any] = _fast_path(self)
+        self.generic: Callable[..., Any] = _fast_path(self, False)
+        self.fast: Callable[..., Any] = _fast_path(self, True) if dispatch else self.generic
+
+    def specialised(self, kernels: GeneratedKernels) -> Callable[..., Any]:
+        """The fast path of the generated kernel that replaces this one in ``kernels`` (made on first use
+        and kept there), or :attr:`generic` when none does."""
+        call = kernels.calls.get(self.slot)
+        if call is None:
+            spec = kernels.spec_for(self.spec)
+            call = kernels.calls[self.slot] = self.generic if spec is None else Kernel(spec, dispatch=False).fast
+        return call
 
     def shapes(self, n: int, flags: tuple[Any, ...] = ()) -> tuple[tuple[int, ...], ...]:
         """The per-sample output shapes for ``n`` joints and these flag values."""
@@ -140,7 +163,7 @@ def _allocator(spec: KernelSpec) -> Callable[..., list[np.ndarray]]:
 
 
 _FAST = """
-def fast(robot, {args}):
+def fast(robot, {args}):{dispatch}
     if {plain}:
         model = robot.compiled.array
         n = len(model) - 1
@@ -154,8 +177,16 @@ def fast(robot, {args}):
 """
 
 
-def _fast_path(kernel: Kernel) -> Callable[..., Any]:
-    """The single-call fast path of one kernel, generated for exactly its arguments.
+_DISPATCH = """
+    own = robot.generated
+    if own is not None:
+        call = own.calls.get({slot})
+        return (specialised(own) if call is None else call)(robot, {args})"""
+
+
+def _fast_path(kernel: Kernel, dispatch: bool) -> Callable[..., Any]:
+    """The single-call fast path of one kernel, generated for exactly its arguments (``dispatch``: with
+    the lookup of a specialised robot's generated kernel first).
 
     Written out per kernel (not a loop over ``*states``) because star arguments and a loop cost
     about 0.1 us of a 1.4 us call; the source is built from the spec alone (names and shape
@@ -163,15 +194,21 @@ def _fast_path(kernel: Kernel) -> Callable[..., Any]:
     spec = kernel.spec
     if kernel.single is None:
         count = len(spec.states)
-        return lambda robot, *args: kernel.batched(robot.compiled.array, args[:count], args[count:])
+
+        def batched(robot: Robot, *args: Any) -> Any:
+            if dispatch and robot.generated is not None:
+                return kernel.specialised(robot.generated)(robot, *args)
+            return kernel.batched(robot.compiled.array, args[:count], args[count:])
+        return batched
     outs = [f"out{k}" for k in range(len(spec.outputs))]
     states, flags = list(spec.states), list(spec.flag_names)
     source = _FAST.format(
+        dispatch=_DISPATCH.format(slot=kernel.slot, args=", ".join(states + flags)) if dispatch else "",
         args=", ".join(states + flags), plain=" is ".join(f"type({s})" for s in states) + " is ndarray",
         allocate="; ".join(f"{o} = empty({_shape_text(shape)})" for o, shape in zip(outs, spec.outputs, strict=True)),
         call=", ".join(states + outs + flags), outs=outs[0] if len(outs) == 1 else ", ".join(outs),
         states="".join(f"{s}, " for s in states), flags="".join(f"{f}, " for f in flags))
     scope: dict[str, Any] = {"ndarray": np.ndarray, "empty": np.empty, "lean": kernel.single,
-                             "converted": kernel.converted}
+                             "converted": kernel.converted, "specialised": kernel.specialised}
     exec(compile(source, f"<nedyn fast path of {spec.block.__name__}>", "exec"), scope)
     return scope["fast"]

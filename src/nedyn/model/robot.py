@@ -41,12 +41,19 @@ class Robot:
     name : str
     frames : sequence of Frame
         Extra named frames; ``tool`` (when present) is the end-effector.
+
+    Attributes
+    ----------
+    generated : nedyn.kernels.generated.GeneratedKernels or None
+        The kernels generated for this model when the robot comes from :func:`nedyn.specialize`
+        (the dynamics functions then run them); None otherwise, and for every copy (``replace``).
     """
 
     bodies: tuple[Body, ...]
     gravity: np.ndarray = field(default_factory=lambda: np.array([0.0, 0.0, -9.81]))
     name: str = "robot"
     frames: tuple[Frame, ...] = ()
+    generated: Any = field(default=None, init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str):
@@ -119,7 +126,7 @@ class Robot:
 
     def __repr__(self) -> str:
         kinds = "".join("R" if b.joint_type == "revolute" else "P" for b in self.bodies)
-        return f"Robot(name={self.name!r}, n={self.n}, joints={kinds})"
+        return f"Robot(name={self.name!r}, n={self.n}, joints={kinds}{', specialised' if self.generated else ''})"
 
     # --- lookups ----------------------------------------------------------------------
     def body_index(self, key: int | str) -> int:

@@ -1,0 +1,58 @@
+"""What a generated batch kernel does around its program: samples in and out of the lane rows.
+
+A generated block function (:mod:`nedyn.kernels.generated`) runs its chunk ``LANES`` samples at a
+time through one scratch array ``x`` laid out by :mod:`nedyn.kernels.layout`: :func:`gather` copies
+the states into their rows (a short last block repeats sample ``stop - 1``), the program runs,
+:func:`lane_status` finds the first failing sample, and :func:`scatter` (or, for the workspace
+envelope, :func:`reduce_worst`) takes the results out.  These are the same for every robot, so they
+are compiled once, in nedyn's own cache.
+"""
+
+from numba import njit
+
+from nedyn.kernels.common import HELPER, OK
+
+# Samples per block (four AVX2 vectors of doubles per row).  Defined here, in the module whose compiled
+# helpers use it, so that numba's cache (keyed by this file) cannot keep a helper built for another value.
+LANES = 16
+
+
+@njit(**HELPER)
+def gather(x, states, row, first, stop):
+    """Rows row..row+n-1 of ``x`` = ``states[first..first+LANES-1, :]`` (the last sample repeated past stop)."""
+    for i in range(states.shape[1]):
+        base = (row + i) * LANES
+        for lane in range(LANES):
+            x[base + lane] = states[min(first + lane, stop - 1), i]
+
+
+@njit(**HELPER)
+def scatter(x, out, row, first, stop):
+    """``out[first + lane, j]`` = row ``row + j`` of ``x``, for the lanes before stop (``out`` (N, m))."""
+    for lane in range(min(LANES, stop - first)):
+        for j in range(out.shape[1]):
+            out[first + lane, j] = x[(row + j) * LANES + lane]
+
+
+@njit(**HELPER)
+def lane_status(x, row, first, stop):
+    """(status, sample) of the first lane before stop whose status (row ``row``) is not OK, else (OK, 0)."""
+    for lane in range(min(LANES, stop - first)):
+        code = x[row * LANES + lane]
+        if code != 0.0:
+            return int(code), first + lane
+    return OK, 0
+
+
+@njit(**HELPER)
+def reduce_worst(x, row, best, where, first, stop):
+    """best (4, n) and where (4, n) updated with the lanes' values ``x`` rows row + 4 i + k (joint i, quantity k);
+    strictly greater only, so that ties keep the earlier sample."""
+    n = best.shape[1]
+    for lane in range(min(LANES, stop - first)):
+        for i in range(n):
+            for k in range(4):
+                v = x[(row + 4 * i + k) * LANES + lane]
+                if v > best[k, i]:
+                    best[k, i] = v
+                    where[k, i] = first + lane

@@ -1,0 +1,234 @@
+"""The robot's own kernels: generated from its compiled model, cached on disk by content, and
+:func:`specialize`, which gives a robot that runs them.
+
+A specialised robot is an ordinary :class:`~nedyn.Robot` whose ``generated`` attribute holds a
+:class:`GeneratedKernels`: data, not behaviour -- the generated :class:`~nedyn.kernels.spec.KernelSpec`
+of each kernel that has one (inverse dynamics, joint loads, mass matrix, forward dynamics, the
+envelope's worst loads).  The dynamics wrappers look it up (:class:`nedyn.dynamics.batch.Kernel`)
+and run the generated entry points with the same arguments as the generic ones; every other
+kernel (external wrenches, kinematics, Coriolis, regressor) stays generic.
+
+Generation (:mod:`nedyn.kernels.tracing`, :mod:`nedyn.kernels.template`) takes tenths of a second;
+the module is written once into the cache folder (:func:`cache_dir`) as ``g_<key>.py``, where
+the key hashes the model array, the snap tolerance and the generator (its version, the sources of
+the modules that generate and compile, numba's and llvmlite's versions).  The file is written to a
+temporary name and linked into place, so that when two processes generate the same model at
+once, the first link wins and the other process uses that file; numba's own cache, beside it,
+holds the compiled entry points (numba writes its files atomically too).  Entry points compile
+on their first call, as the generic ones do; a later process loads them from the cache.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import dataclasses
+import functools
+import hashlib
+import importlib.util
+import os
+import pathlib
+import sys
+import tempfile
+import threading
+from types import ModuleType
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from nedyn.checks import non_negative
+from nedyn.io import current_umask
+from nedyn.kernels import crba, rne_lanes
+from nedyn.kernels.spec import KernelSpec
+
+if TYPE_CHECKING:
+    from nedyn.model.robot import Robot
+
+GENERATOR = 1       # the generated text's meaning; the sources below are hashed into the key as well
+_SOURCES = ("program", "tracing", "source", "template", "layout", "emit", "blocks", "generated", "rne", "rne_lanes",
+            "crba", "vec3", "common", "spec")
+_LOCK = threading.Lock()
+_LOADED: dict[str, GeneratedKernels] = {}
+
+
+def cache_dir() -> str:
+    """The folder of the generated modules: ``$NEDYN_CACHE_DIR``, else ``$NUMBA_CACHE_DIR/nedyn-generated``,
+    else ``nedyn/generated`` in the user's cache folder (``$XDG_CACHE_HOME`` or ``~/.cache``)."""
+    own = os.environ.get("NEDYN_CACHE_DIR")
+    if own:
+        return own
+    numba_dir = os.environ.get("NUMBA_CACHE_DIR")
+    if numba_dir:
+        return os.path.join(numba_dir, "nedyn-generated")
+    home = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return os.path.join(home, "nedyn", "generated")
+
+
+@functools.lru_cache(maxsize=1)
+def generator_digest() -> str:
+    """A hash of everything that decides a generated module's text and compiled code."""
+    import llvmlite
+    import numba
+
+    digest = hashlib.sha256(f"{GENERATOR} {numba.__version__} {llvmlite.__version__}".encode())
+    here = pathlib.Path(__file__).parent
+    for name in _SOURCES:
+        digest.update((here / f"{name}.py").read_bytes())
+    return digest.hexdigest()
+
+
+def content_key(model: np.ndarray, snap: float) -> str:
+    """The cache key of a model array and snap tolerance (32 hex digits)."""
+    digest = hashlib.sha256(generator_digest().encode())
+    digest.update(repr((model.shape, float(snap))).encode())
+    digest.update(np.ascontiguousarray(model, dtype=np.float64).tobytes())
+    return digest.hexdigest()[:32]
+
+
+def _write_once(path: str, text: str) -> None:
+    """``path`` with ``text``, unless it exists: written to a temporary file, then linked into place
+    (atomic; if another process linked first, its identical file stays)."""
+    folder = os.path.dirname(path)
+    os.makedirs(folder, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=folder, prefix=".g-", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as out:
+            out.write(text)
+        os.chmod(tmp, 0o666 & ~current_umask())
+        try:
+            os.link(tmp, path)
+        except FileExistsError:
+            pass
+        except OSError:         # a file system without hard links: a rename (which may replace an equal file)
+            os.replace(tmp, path)
+    finally:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(tmp)
+
+
+def _import(path: str, name: str) -> ModuleType:
+    spec = importlib.util.spec_from_file_location(name, path)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module
+    try:
+        spec.loader.exec_module(module)
+    except BaseException:
+        del sys.modules[name]
+        raise
+    return module
+
+
+def _generate(model: np.ndarray, snap: float, name: str, key: str) -> str:
+    from nedyn.kernels.template import module_text
+    from nedyn.kernels.tracing import kernel_programs, snapped
+
+    folded = snapped(model, snap)
+    return module_text(kernel_programs(folded), model.shape[0] - 1, key, snap, name)
+
+
+class GeneratedKernels:
+    """The generated kernels of one model content (see the module docstring).
+
+    Attributes
+    ----------
+    key : str
+        The content hash (the module is ``g_<key>.py`` in :func:`cache_dir`).
+    snap : float
+        The snap tolerance the module was generated with.
+    path : str
+        The generated module's file.
+    calls : dict
+        The dynamics layer's fast paths for these kernels, filled on first use (by kernel).
+    """
+
+    def __init__(self, module: ModuleType, key: str, model: np.ndarray, snap: float, name: str) -> None:
+        self.module, self.key, self.snap, self.name = module, key, snap, name
+        self.model = model
+        self.path = str(module.__file__)
+        self.calls: dict[int, Any] = {}
+        m = module
+        self._specs: dict[int, KernelSpec] = {
+            id(rne_lanes.TORQUES): dataclasses.replace(rne_lanes.TORQUES, single=m.tau_single, block=m.tau_block),
+            id(rne_lanes.LOADS): dataclasses.replace(rne_lanes.LOADS, single=m.loads_single, block=m.loads_block),
+            id(crba.MASS_MATRIX): dataclasses.replace(crba.MASS_MATRIX, single=m.crba_single, block=m.crba_block),
+            id(crba.FORWARD): dataclasses.replace(crba.FORWARD, single=m.forward_single, block=m.forward_block,
+                                                  wrenches=False)}
+        self._blocks = {id(rne_lanes.worst_lanes_block): m.worst_block}
+
+    def spec_for(self, generic: KernelSpec) -> KernelSpec | None:
+        """The generated spec that replaces ``generic``, or None (then the generic kernel runs)."""
+        return self._specs.get(id(generic))
+
+    def block_for(self, generic: Any) -> Any:
+        """The generated block function with ``generic``'s signature, or ``generic`` itself."""
+        return self._blocks.get(id(generic), generic)
+
+    def __reduce__(self) -> tuple[Any, tuple[Any, ...]]:
+        # pickled (a specialised robot sent to a Dask worker) as what it is generated from
+        return load, (self.model, self.snap, self.name)
+
+    def __repr__(self) -> str:
+        return f"GeneratedKernels({self.name!r}, key={self.key!r}, snap={self.snap!r})"
+
+
+def load(model: np.ndarray, snap: float, name: str = "robot") -> GeneratedKernels:
+    """The generated kernels of a model array (generated and written if the cache lacks them)."""
+    key = content_key(model, snap)
+    with _LOCK:
+        kernels = _LOADED.get(key)
+        if kernels is not None:
+            return kernels
+        path = os.path.join(cache_dir(), f"g_{key}.py")
+        if not os.path.exists(path):
+            _write_once(path, _generate(model, snap, name, key))
+        module = sys.modules.get(f"nedyn_generated_{key}")
+        if module is None:
+            try:
+                module = _import(path, f"nedyn_generated_{key}")
+            except SyntaxError:         # a damaged file (not one nedyn wrote whole): write it again
+                _write_once(path + ".new", _generate(model, snap, name, key))
+                os.replace(path + ".new", path)
+                module = _import(path, f"nedyn_generated_{key}")
+        kernels = _LOADED[key] = GeneratedKernels(module, key, np.array(model), float(snap), name)
+        return kernels
+
+
+def check_snap(snap: float) -> float:
+    """``snap`` as a float when it is a tolerance in [0, 0.1); ValueError otherwise."""
+    value = non_negative(snap, "snap")
+    if value >= 0.1:
+        raise ValueError(f"snap: expected a tolerance below 0.1 (how near 0 and +-1 a rotation's entry is snapped), "
+                         f"got {snap!r}")
+    return value
+
+
+def specialize(robot: Robot, snap: float = 1e-12) -> Robot:
+    """An equivalent robot whose dynamics run code generated for it: the recursion unrolled over its
+    bodies, joint kinds fixed, its numbers folded in, structural zeros and ones removed.
+
+    Parameters
+    ----------
+    robot : nedyn.Robot
+        A numeric robot (friction, armature, payloads included: they are part of the model).
+    snap : float
+        Entries of the fixed rotations and joint axes within ``snap`` of 0, 1 or -1 are taken as
+        exactly that (URDF rotations of +-pi/2 give entries of 6e-17); 0 snaps nothing.  Each
+        result moves by at most about ``snap`` times its largest term.
+
+    Returns
+    -------
+    nedyn.Robot
+        The same model; :func:`nedyn.inverse_dynamics`, :func:`nedyn.joint_loads` (without external
+        wrenches), :func:`nedyn.mass_matrix`, :func:`nedyn.gravity_torques`,
+        :func:`nedyn.nonlinear_effects`, :func:`nedyn.forward_dynamics` and
+        :func:`nedyn.load_envelope` run the generated kernels on it, single and batched; every
+        other function runs as for ``robot``.  Copies made from it (``replace``, ``with_payload``,
+        ``with_joint_params``) are not specialised: specialise the final model.
+
+    The kernels are generated on this call (or read from the cache, :func:`cache_dir`) and each
+    compiles on its first call (or loads from numba's cache).
+    """
+    kernels = load(robot.compiled.array, check_snap(snap), robot.name)
+    out = robot.replace()
+    object.__setattr__(out, "generated", kernels)
+    return out

@@ -1,0 +1,184 @@
+"""The generated kernels' programs, traced from the generic kernels' own source.
+
+Each program comes from running an entry point of :mod:`nedyn.kernels.rne` or
+:mod:`nedyn.kernels.crba` -- its Python source, with the per-body steps and passes that numba
+compiles for the generic kernels -- on :class:`~nedyn.kernels.program.Value` inputs, over the
+robot's model array.  The loops over bodies run here, once, in Python, so the program is the
+recursion unrolled, one body after the other (linear in the number of bodies); the joint kinds,
+fixed transforms, axes, inertias, friction and gravity are numbers at this point, so everything
+that depends on them alone is folded (:mod:`nedyn.kernels.program`).  The recursion is not
+written a second time.
+
+What the traced source needs that floats would have given: the workspaces are object arrays
+(``np.zeros`` and ``np.empty`` below), ``math.cos``, ``math.sin``, ``math.sqrt``, ``np.sign`` and
+``max`` record operations, and the finiteness tests answer "finite" (the generated kernel checks
+its outputs itself).  Numba dispatchers the source calls are replaced by their traced Python
+functions, recursively.
+
+The snap tolerance: entries of the fixed rotations and of the joint axes within ``snap`` of 0,
+1 or -1 are set to exactly that before tracing, so that URDF rotations such as rpy = (pi/2, 0, 0)
+(whose entries are 6e-17 and 1 - 1e-16) fold like the exact rotation they stand for.  Each snapped
+entry moves by at most ``snap``, which changes a result by at most about ``snap`` times the
+largest term it sums (bounded in ``tests/kernels/test_generated.py``).
+"""
+
+from __future__ import annotations
+
+import math
+import types
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+from numba.core.dispatcher import Dispatcher
+
+from nedyn.kernels import crba, rne, rne_lanes
+from nedyn.kernels.program import Listing, Operand, Program, Value, _sign
+from nedyn.model.compiled import COLUMNS, PRISMATIC
+
+STATES = ("q", "qd", "qdd")
+
+
+def _zeros(shape: Any) -> np.ndarray:
+    return np.full(shape, 0.0, dtype=object)
+
+
+def _unary(op: str) -> Callable[[Operand], Operand]:
+    def call(x: Operand) -> Operand:
+        return x.program.unary(op, x) if isinstance(x, Value) else _CONSTANT[op](float(x))
+    return call
+
+
+_CONSTANT = {"cos": math.cos, "sin": math.sin, "sqrt": math.sqrt, "sign": _sign}
+
+
+def _max(a: Operand, b: Operand) -> Operand:
+    for x in (a, b):
+        if isinstance(x, Value):
+            return x.program.binary("max", a, b)
+    return max(a, b)
+
+
+# What the traced source finds under these names instead of numpy, math and the finiteness tests.
+SHIMS: dict[str, Any] = {
+    "np": types.SimpleNamespace(zeros=_zeros, empty=_zeros, sign=_unary("sign")),
+    "math": types.SimpleNamespace(cos=_unary("cos"), sin=_unary("sin"), sqrt=_unary("sqrt")),
+    "max": _max, "finite": lambda x: True, "nonfinite": lambda x: False}
+_TRACED: dict[Any, Callable[..., Any]] = {}
+
+
+def traced(function: Any) -> Callable[..., Any]:
+    """``function`` (a numba dispatcher or its Python function) as a Python function over Values."""
+    source = getattr(function, "py_func", function)
+    done = _TRACED.get(source)
+    if done is not None:
+        return done
+    scope = dict(source.__globals__)
+    rebuilt = types.FunctionType(source.__code__, scope, source.__name__, source.__defaults__, source.__closure__)
+    _TRACED[source] = rebuilt
+    for name in source.__code__.co_names:
+        if name in SHIMS:
+            scope[name] = SHIMS[name]
+        elif isinstance(scope.get(name), Dispatcher):
+            scope[name] = traced(scope[name])
+    return rebuilt
+
+
+def snapped(model: np.ndarray, snap: float) -> np.ndarray:
+    """A copy of the model array with rotation and axis entries within ``snap`` of 0, 1 or -1 set to it."""
+    out = np.array(model, dtype=float)
+    for name in ("rotation", "axis"):
+        block = out[:-1, COLUMNS[name]]
+        block[np.abs(block) <= snap] = 0.0
+        near = np.abs(np.abs(block) - 1.0) <= snap
+        block[near] = np.sign(block[near])
+        out[:-1, COLUMNS[name]] = block
+    return out
+
+
+def _vector(values: list[Operand]) -> np.ndarray:
+    out = np.empty(len(values), dtype=object)
+    out[:] = values
+    return out
+
+
+def _states(program: Program, n: int, names: tuple[str, ...] = STATES) -> list[np.ndarray]:
+    return [_vector(program.input(name, n)) if name else _zeros(n) for name in names]
+
+
+def inverse_dynamics(model: np.ndarray, states: tuple[str, ...] = STATES, name: str = "inverse_dynamics") -> Listing:
+    """tau (n) from q, qd, qdd (``states``: an empty name is a state fixed at zero: gravity, nonlinear effects)."""
+    n = model.shape[0] - 1
+    program = Program()
+    q, qd, qdd = _states(program, n, states)
+    tau = _zeros(n)
+    traced(rne.tau_single)(model, q, qd, qdd, tau)
+    program.output("tau", list(tau))
+    program.checks = list(tau)
+    return program.finish(name, "joint torques (N m, N) of the state " + ", ".join(s for s in states if s))
+
+
+def joint_loads(model: np.ndarray, world: bool) -> Listing:
+    """tau (n) and the joint wrenches (n x 6: force, moment about the joint origin), world or joint axes."""
+    n = model.shape[0] - 1
+    program = Program()
+    q, qd, qdd = _states(program, n)
+    tau, loads = _zeros(n), _zeros((n, 6))
+    traced(rne.loads_single)(model, q, qd, qdd, tau, loads, world)
+    program.output("tau", list(tau))
+    program.output("loads", list(loads.ravel()))
+    program.checks = list(tau)
+    axes = "world" if world else "local"
+    return program.finish(f"joint_loads_{axes}", f"joint torques and joint wrenches ({axes} axes)")
+
+
+def mass_matrix(model: np.ndarray) -> Listing:
+    """M (n x n, row-major) from q; the positions are checked (M does not depend on every one)."""
+    n = model.shape[0] - 1
+    program = Program()
+    (q,) = _states(program, n, ("q",))
+    mass = _zeros((n, n))
+    traced(crba.crba_single)(model, q, mass)
+    program.output("mass", list(mass.ravel()))
+    program.checks = list(q)
+    return program.finish("mass_matrix", "joint-space inertia matrix, armature on the diagonal")
+
+
+def forward_dynamics(model: np.ndarray) -> Listing:
+    """qdd (n) from q, qd, tau; the LTL pivots' tests become assumptions (SINGULAR when one fails)."""
+    n = model.shape[0] - 1
+    program = Program()
+    q, qd, tau = _states(program, n, ("q", "qd", "tau"))
+    qdd = _zeros(n)
+    traced(crba.forward_single)(model, q, qd, tau, qdd)
+    program.output("qdd", list(qdd))
+    program.checks = list(qdd)
+    return program.finish("forward_dynamics", "joint accelerations (rad/s^2, m/s^2) under the torques tau")
+
+
+def worst_loads(model: np.ndarray) -> Listing:
+    """Per joint (|torque|, |axial|, radial, tilting) of the joint wrench (the envelope's quantities),
+    in each joint's basis rows ``bases`` (n x 3 x 3) about its bearing centre ``offset`` (n) along the axis."""
+    n = model.shape[0] - 1
+    program = Program()
+    q, qd, qdd = _states(program, n)
+    bases = program.input("bases", 9 * n, per_sample=False)
+    offset = program.input("offset", n, per_sample=False)
+    tau, loads = _zeros(n), _zeros((n, 6))
+    traced(rne.loads_single)(model, q, qd, qdd, tau, loads, False)
+    split = traced(rne_lanes.bearing_split)
+    values: list[Operand] = []
+    for i in range(n):
+        b = bases[9 * i: 9 * i + 9]
+        basis = ((b[0], b[1], b[2]), (b[3], b[4], b[5]), (b[6], b[7], b[8]))
+        prismatic = int(model[i, COLUMNS["joint_kind"]]) == PRISMATIC
+        values.extend(split(basis, prismatic, offset[i], tuple(loads[i, :3]), tuple(loads[i, 3:])))
+    program.output("values", values)
+    program.checks = list(values)
+    return program.finish("worst_loads", "per joint |torque|, |axial|, radial, tilting of the joint wrench")
+
+
+def kernel_programs(model: np.ndarray) -> list[Listing]:
+    """The programs the specialised robot's kernels run (model already snapped)."""
+    return [inverse_dynamics(model), joint_loads(model, True), joint_loads(model, False), mass_matrix(model),
+            forward_dynamics(model), worst_loads(model)]
