@@ -54,3 +54,17 @@ def pin_config(pin_model, q):
 @pytest.fixture
 def rng():
     return np.random.default_rng(12345)
+
+
+@pytest.fixture(scope="session", autouse=True)
+def generated_kernels_cache(tmp_path_factory):
+    """Kernels generated for specialised robots (nedyn.specialize) go to this session's tmp folder,
+    not the user's cache: every run generates and compiles them afresh, as on a clean machine."""
+    folder = str(tmp_path_factory.mktemp("nedyn-generated"))
+    old = os.environ.get("NEDYN_CACHE_DIR")
+    os.environ["NEDYN_CACHE_DIR"] = folder
+    yield folder
+    if old is None:
+        os.environ.pop("NEDYN_CACHE_DIR", None)
+    else:
+        os.environ["NEDYN_CACHE_DIR"] = old
