@@ -170,6 +170,12 @@ case("dynamics-object-q")(lambda tmp: nedyn.mass_matrix(nedyn.planar_2r(), [[0.1
 case("dynamics-huge-broadcast")(lambda tmp: nedyn.inverse_dynamics(nedyn.planar_2r(), np.zeros((100_000, 1, 2)),
                                                                    np.zeros((1, 100_000, 2)), [0, 0]))
 
+# --- generated code (specialize, codegen) ----------------------------------------------------------------
+case("specialize-large-snap")(lambda tmp: nedyn.specialize(nedyn.planar_2r(), snap=0.5))
+case("codegen-unknown-language")(lambda tmp: nedyn.codegen(nedyn.planar_2r(), "fortran"))
+case("codegen-unknown-function")(lambda tmp: nedyn.codegen(nedyn.planar_2r(), "c", functions=["jacobian"]))
+case("codegen-bad-prefix")(lambda tmp: nedyn.codegen(nedyn.planar_2r(), "c", prefix="my-arm"))
+
 # --- renamed keywords, attributes and keys (nedyn.renamed) --------------------------------------------------
 case("renamed-keyword")(lambda tmp: nedyn.planar_2r().with_payload(1.0, (0, 0, 0), link="tool"))
 case("renamed-attribute")(lambda tmp: nedyn.PayloadEstimate(
@@ -191,6 +197,7 @@ case("cli-calibrate-link-option")(lambda tmp: main(["calibrate", "2r", "--simula
 case("cli-calibrate-angles-option")(lambda tmp: main(["calibrate", "2r", "--simulate", "m=1", "--angles", "deg",
                                                       "--out", str(tmp / "o")]))
 case("cli-check-code")(lambda tmp: main(["check", "--term", "M[0,0]", "--expr", "__import__('os').getcwd()"]))
+case("cli-codegen-bad-prefix")(lambda tmp: main(["codegen", "2r", "--out", str(tmp / "o"), "--prefix", "1arm"]))
 
 
 # --- the table in docs/errors.md --------------------------------------------------------------------------

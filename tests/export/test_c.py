@@ -42,11 +42,16 @@ int main(void) {{
 
 
 def compiled(robot, folder, prefix=None):
-    """The path of the driver linked with the robot's generated C (strict C99, warnings are errors)."""
+    """The path of the driver linked with the robot's generated C."""
     files = nedyn.codegen(robot, "c", prefix=prefix)
     (name,) = [f[:-2] for f in files if f.endswith(".c")]
     for file, text in files.items():
         (folder / file).write_text(text)
+    return compiled_files(folder, name)
+
+
+def compiled_files(folder, name):
+    """The driver linked with ``folder/name.c`` (strict C99, warnings are errors)."""
     (folder / "driver.c").write_text(DRIVER.format(p=name, samples=SAMPLES))
     exe = folder / "driver"
     subprocess.run([CC, "-std=c99", "-pedantic", "-Wall", "-Wextra", "-Werror", "-O1", "-o", str(exe),

@@ -17,7 +17,7 @@ if TYPE_CHECKING:
     from collections.abc import Sequence
 
 # Modules under nedyn.cli, in the order `nedyn --help` lists them.
-COMMANDS = ("lecture", "loads", "eom", "simulate", "calibrate", "trajectory", "design")
+COMMANDS = ("lecture", "loads", "eom", "simulate", "calibrate", "trajectory", "design", "codegen")
 
 
 class Terminated(BaseException):

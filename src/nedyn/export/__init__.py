@@ -10,13 +10,10 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
-from nedyn.export.c import FUNCTIONS, c_sources
-from nedyn.kernels.generated import check_snap
+from nedyn.export.names import FUNCTIONS, LANGUAGES
 
 if TYPE_CHECKING:
     from nedyn.model.robot import Robot
-
-LANGUAGES = ("c",)
 
 __all__ = ["FUNCTIONS", "LANGUAGES", "codegen"]
 
@@ -55,6 +52,10 @@ def codegen(robot: Robot, language: str = "c", prefix: str | None = None, functi
     -------
     dict of str to str
     """
+    # the tracer loads the kernels (numba): not at import
+    from nedyn.export.c import c_sources
+    from nedyn.kernels.generated import check_snap
+
     if language not in LANGUAGES:
         raise ValueError(f"language: expected one of {', '.join(LANGUAGES)}, got {language!r}")
     return c_sources(robot, prefix, [functions] if isinstance(functions, str) else functions, check_snap(snap))

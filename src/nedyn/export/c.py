@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from nedyn.export.names import FUNCTIONS, c_identifier, check_prefix
 from nedyn.kernels.generated import content_key
 from nedyn.kernels.program import Listing, Ref
 from nedyn.kernels.source import constant
@@ -23,16 +24,10 @@ from nedyn.kernels.tracing import forward_dynamics, inverse_dynamics, joint_load
 if TYPE_CHECKING:
     from nedyn.model.robot import Robot
 
-_KEYWORDS = {"auto", "break", "case", "char", "const", "continue", "default", "do", "double", "else", "enum",
-             "extern", "float", "for", "goto", "if", "inline", "int", "long", "register", "restrict", "return",
-             "short", "signed", "sizeof", "static", "struct", "switch", "typedef", "union", "unsigned", "void",
-             "volatile", "while", "_Bool", "_Complex", "_Imaginary"}
-_IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
-
 # name -> (program, C parameters (type, name, what), how the program's outputs map onto them, doc)
 _IN = {"q": "joint positions (rad, m)", "qd": "joint velocities (rad/s, m/s)",
        "qdd": "joint accelerations (rad/s^2, m/s^2)", "tau": "joint torques (N m) and forces (N)"}
-FUNCTIONS: dict[str, tuple[Callable[[np.ndarray], Listing], tuple[str, ...], tuple[str, ...], str]] = {
+PROGRAMS: dict[str, tuple[Callable[[np.ndarray], Listing], tuple[str, ...], tuple[str, ...], str]] = {
     "inverse_dynamics": (inverse_dynamics, ("q", "qd", "qdd"), ("tau",),
                          "Joint torques and forces tau (N m, N) for the motion (q, qd, qdd), gravity, friction and "
                          "armature included."),
@@ -52,22 +47,6 @@ FUNCTIONS: dict[str, tuple[Callable[[np.ndarray], Listing], tuple[str, ...], tup
 _OUT = {"tau": "joint torques (N m, N)", "force": "n x 3 joint forces (N)", "moment": "n x 3 joint moments (N m)",
         "M": "n x n mass matrix", "g": "gravity torques (N m, N)", "h": "nonlinear effects (N m, N)",
         "qdd": "joint accelerations (rad/s^2, m/s^2)"}
-
-
-def c_identifier(text: str) -> str:
-    """``text`` made a C identifier: other characters as ``_``, a leading digit prefixed, keywords suffixed."""
-    name = re.sub(r"[^A-Za-z0-9_]", "_", text) or "robot"
-    if name[0].isdigit():
-        name = "r_" + name
-    return name + "_" if name in _KEYWORDS else name
-
-
-def check_prefix(prefix: str) -> str:
-    """``prefix`` when it is a C identifier that is not a keyword; ValueError otherwise."""
-    if not isinstance(prefix, str) or not _IDENTIFIER.match(prefix) or prefix in _KEYWORDS:
-        raise ValueError(f"prefix: expected a C identifier (letters, digits and _, not starting with a digit, "
-                         f"not a C keyword), got {prefix!r}")
-    return prefix
 
 
 def _comment(text: str) -> str:
@@ -105,7 +84,7 @@ def _stores(name: str, listing: Listing, outputs: Sequence[str]) -> list[str]:
 
 def function_source(prefix: str, name: str, listing: Listing, n: int) -> tuple[str, str]:
     """(declaration, definition) of one C function."""
-    _, inputs, outputs, doc = FUNCTIONS[name]
+    _, inputs, outputs, doc = PROGRAMS[name]
     params = ", ".join([f"const double *{p}" for p in inputs] + [f"double *{p}" for p in outputs])
     signature = f"void {prefix}_{name}({params})"
     what = "; ".join([f"{p}: {_IN[p]}, {n}" for p in inputs] + [f"{p}: {_OUT[p]}" for p in outputs])
@@ -144,7 +123,7 @@ def c_sources(robot: Robot, prefix: str | None = None, functions: Sequence[str] 
     guard = f"NEDYN_{prefix.upper()}_H"
     declarations, definitions = [], []
     for name in dict.fromkeys(names):
-        declaration, definition = function_source(prefix, name, FUNCTIONS[name][0](folded).unchecked(), n)
+        declaration, definition = function_source(prefix, name, PROGRAMS[name][0](folded).unchecked(), n)
         declarations.append(declaration)
         definitions.append(definition)
     header = (head + f"#ifndef {guard}\n#define {guard}\n\n#define {prefix}_DOF {n}\n\n#ifdef __cplusplus\n"
