@@ -231,8 +231,8 @@ def _segment(builder: ir.IRBuilder, x: ir.Value, listing: Listing, plan: Layout,
         for k in plan.segments[segment]:
             op, operands = listing.statements[k]
             values[k] = arithmetic(builder, op, [value(a) for a in operands])
-        for ref, row in plan.stores[segment]:
-            builder.store(value(ref), _at(builder, x, _lane_index(builder, row, loop.index)))
+        for stored, row in plan.stores[segment]:
+            builder.store(value(stored), _at(builder, x, _lane_index(builder, row, loop.index)))
         if segment == len(plan.segments) - 1:       # the last stretch: the status of each lane
             code = builder.sitofp(status(builder, listing, value), DOUBLE)
             builder.store(code, _at(builder, x, _lane_index(builder, plan.status_row, loop.index)))

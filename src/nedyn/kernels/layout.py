@@ -115,7 +115,7 @@ def layout(listing: Listing) -> Layout:
         inside = set(stretch)
         plan.segments.append(stretch)
         plan.loads.append(sorted(r for r in uses[s] if crossing(r, s)))
-        stores = [(k, plan.home[k]) for k in stretch if k in last_use and k not in output_home]
+        stores: list[tuple[Ref, int]] = [(k, plan.home[k]) for k in stretch if k in last_use and k not in output_home]
         stores += [(ref, row) for ref, row in outputs
                    if (ref in inside if isinstance(ref, int) and ref in defined else s == last)]
         plan.stores.append(stores)

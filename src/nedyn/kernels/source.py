@@ -79,7 +79,8 @@ def _read_operand(node: ast.expr, names: dict[str, int]) -> Ref:
         return -float(node.operand.id)      # -inf
     if isinstance(node, ast.Constant) and isinstance(node.value, (int, float)):
         return float(node.value)
-    if isinstance(node, ast.UnaryOp) and isinstance(node.op, ast.USub) and isinstance(node.operand, ast.Constant):
+    if isinstance(node, ast.UnaryOp) and isinstance(node.op, ast.USub) and isinstance(node.operand, ast.Constant) \
+            and isinstance(node.operand.value, (int, float)):
         return -float(node.operand.value)
     raise ValueError(f"not an operand of a generated program: {ast.unparse(node)}")
 

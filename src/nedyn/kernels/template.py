@@ -53,7 +53,7 @@ N = {n}
 '''
 
 # entry name -> (programs by flag value, states, outputs, flag)
-ENTRIES = {
+ENTRIES: dict[str, tuple[dict[bool | None, str], tuple[str, ...], tuple[str, ...], str | None]] = {
     "tau": ({None: "inverse_dynamics"}, ("q", "qd", "qdd"), ("tau",), None),
     "loads": ({True: "joint_loads_world", False: "joint_loads_local"}, ("q", "qd", "qdd"), ("tau", "loads"),
               "loads_world"),

@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import math
 import types
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
@@ -96,7 +96,7 @@ def snapped(model: np.ndarray, snap: float) -> np.ndarray:
     return out
 
 
-def _vector(values: list[Operand]) -> np.ndarray:
+def _vector(values: Sequence[Operand]) -> np.ndarray:
     out = np.empty(len(values), dtype=object)
     out[:] = values
     return out
