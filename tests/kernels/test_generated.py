@@ -203,3 +203,23 @@ def test_two_processes_generating_at_once_and_a_third_loading(tmp_path):
 
 def _arm_array():
     return nedyn.planar_2r(m1=2.0, m2=1.0, l1=1.0, l2=0.8).compiled.array
+
+
+def test_the_envelope_and_identification_run_the_specialised_kernels():
+    from nedyn.design import load_envelope
+
+    generic, fast = suite_robot("ur5")
+    limits = dict(samples=3000, qdd_max=5.0, refine=False, seed=3)
+    mine, theirs = load_envelope(fast, **limits), load_envelope(generic, **limits)
+    assert fast.generated.module.worst_block.signatures          # the generated reduction ran
+    for field in ("peak_torque", "peak_axial", "peak_radial", "peak_tilting", "states"):
+        close(getattr(mine, field), getattr(theirs, field))
+    # identification: the model's torques (tau - inverse_dynamics) come from the robot it is given
+    q, qd, qdd = states(generic, 9, (400,))
+    t = np.arange(400) * 0.004
+    payload = generic.with_payload(2.0, [0.0, 0.01, 0.05], np.diag([0.004, 0.005, 0.003]), frame="tool0")
+    tau = nedyn.inverse_dynamics(payload, q, qd, qdd)
+    found, expected = (nedyn.identify_payload(r, t, q, tau, qd, qdd, frame="tool0") for r in (fast, generic))
+    close(found.mass, expected.mass)
+    close(found.com, expected.com)
+    assert abs(found.mass - 2.0) < 1e-6
