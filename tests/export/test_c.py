@@ -130,3 +130,20 @@ def test_a_singular_mass_matrix_gives_nan_accelerations(tmp_path):
                        nedyn.Body(name="b", joint="j1", parent=0, translation=(0.5, 0, 0))))   # massless end
     got = run_driver(compiled(arm, tmp_path), arm, *states(arm, 1, (SAMPLES,)), np.ones((SAMPLES, 2)))
     assert np.isnan(got["qdd"]).all()
+
+
+def test_the_header_links_from_cpp(tmp_path):
+    cxx = os.environ.get("CXX") or shutil.which("c++") or shutil.which("g++")
+    if cxx is None:
+        pytest.skip("no C++ compiler (c++ or g++, or $CXX) is installed")
+    arm = nedyn.planar_2r()
+    compiled(arm, tmp_path, prefix="arm")
+    (tmp_path / "main.cpp").write_text('#include "arm.h"\n#include <cstdio>\nint main() {\n'
+                                       "    double q[arm_DOF] = {0.3, -0.2}, g[arm_DOF];\n"
+                                       "    arm_gravity_torques(q, g);\n"
+                                       '    std::printf("%.17g %.17g\\n", g[0], g[1]);\n}\n')
+    subprocess.run([CC, "-std=c99", "-c", "-o", str(tmp_path / "arm.o"), str(tmp_path / "arm.c")], check=True)
+    subprocess.run([cxx, "-Wall", "-Werror", "-o", str(tmp_path / "main"), str(tmp_path / "main.cpp"),
+                    str(tmp_path / "arm.o"), "-lm"], check=True, capture_output=True)
+    out = subprocess.run([str(tmp_path / "main")], check=True, capture_output=True, text=True).stdout
+    close(np.array(out.split(), dtype=float), nedyn.gravity_torques(arm, [0.3, -0.2]))
