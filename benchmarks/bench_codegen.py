@@ -204,6 +204,9 @@ print(json.dumps(time.perf_counter() - t1))
 
 def _first(path, kind, cache):
     env = dict(os.environ, NUMBA_CACHE_DIR=os.path.join(cache, "numba"), NEDYN_CACHE_DIR=os.path.join(cache, "gen"))
+    # as on a user's machine: the generated module's bytecode is cached beside it (Python recompiling the
+    # 0.1-0.3 MB source took 0.7 s of a second process where PYTHONDONTWRITEBYTECODE is set)
+    env.pop("PYTHONDONTWRITEBYTECODE", None)
     out = subprocess.run([sys.executable, "-c", FIRST, path, kind], env=env, check=True, capture_output=True,
                          text=True).stdout
     return json.loads(out)
