@@ -18,7 +18,7 @@ import textwrap
 import numpy as np
 import pytest
 from conftest import URDFS, urdf_path
-from specialised import close, compare_everything, random_robot, states, suite_robot
+from specialised import close, compare_everything, random_robot, random_tree, states, suite_robot
 
 import nedyn
 from nedyn import Body, DHLink, Robot
@@ -223,3 +223,17 @@ def test_the_envelope_and_identification_run_the_specialised_kernels():
     close(found.mass, expected.mass)
     close(found.com, expected.com)
     assert abs(found.mass - 2.0) < 1e-6
+
+
+def test_the_programs_grow_linearly_with_the_bodies():
+    """Inverse dynamics and joint loads: the recursion unrolled, O(n) operations (not a symbolic expansion);
+    the mass matrix has n^2 entries. A 32-joint humanoid traces (no compilation here)."""
+    sizes = {}
+    for n in (8, 16, 32):
+        model = tracing.snapped(random_tree(5, n, tree=False).compiled.array, 1e-12)
+        sizes[n] = tracing.inverse_dynamics(model).operations, tracing.joint_loads(model, True).operations
+    for kind in range(2):
+        assert 1.8 < sizes[16][kind] / sizes[8][kind] < 2.2 and 1.8 < sizes[32][kind] / sizes[16][kind] < 2.2, sizes
+    talos = nedyn.from_urdf(os.path.join(os.path.dirname(urdf_path("talos_arm")), "talos_reduced.urdf"))
+    assert talos.n == 32
+    assert tracing.inverse_dynamics(tracing.snapped(talos.compiled.array, 1e-12)).operations < 200 * talos.n
