@@ -160,3 +160,14 @@ def test_with_joint_params_checks_its_numbers():
         robot.with_joint_params(armature=[0.1, 0.2, 0.3])
     with pytest.raises(ModelError, match="joint 'joint1': coulomb must be finite and non-negative, got nan"):
         robot.with_joint_params(coulomb=np.nan)
+
+
+def test_an_unpickled_robot_keeps_its_model_read_only_and_the_fast_path():
+    import pickle
+
+    robot = nedyn.planar_2r()
+    assert robot.compiled.n == 2                     # built: the cached model travels with the robot
+    again = pickle.loads(pickle.dumps(robot))
+    assert not again.compiled.array.flags.writeable  # as the kernels' lean signatures take it
+    q = np.array([0.3, -0.4])
+    np.testing.assert_array_equal(nedyn.inverse_dynamics(again, q, q, q), nedyn.inverse_dynamics(robot, q, q, q))

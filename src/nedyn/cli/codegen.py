@@ -53,7 +53,7 @@ def run(args):
     try:
         files = codegen(robot, args.lang, prefix=prefix, functions=functions, snap=args.snap)
     except ValueError as exc:
-        raise CLIError(f"--{exc}" if str(exc).startswith("snap:") else str(exc)) from None
+        raise CLIError(f"--{exc}" if str(exc).startswith(("snap:", "functions:")) else str(exc)) from None
     with staged(args.out, args.force) as stage:
         for name, text in files.items():
             with open(os.path.join(stage, name), "w", encoding="utf-8") as handle:

@@ -35,6 +35,13 @@ class CompiledModel:
     def __init__(self, array: NDArray[np.float64]) -> None:
         self.array = array
 
+    def __setstate__(self, state: dict[str, NDArray[np.float64]]) -> None:
+        # numpy unpickles arrays writeable; the kernels' lean signatures take the model read-only, and a
+        # writeable one would fall off the fast path (a robot sent to a Dask worker, a specialised robot)
+        array = state["array"]
+        array.setflags(write=False)
+        self.array = array
+
     @property
     def n(self) -> int:
         return self.array.shape[0] - 1
