@@ -273,6 +273,12 @@ case("dynamics-object-q")(lambda tmp: nedyn.mass_matrix(nedyn.planar_2r(), [[0.1
 case("dynamics-huge-broadcast")(lambda tmp: nedyn.inverse_dynamics(nedyn.planar_2r(), np.zeros((100_000, 1, 2)),
                                                                    np.zeros((1, 100_000, 2)), [0, 0]))
 
+# --- generated code (specialize, codegen) ----------------------------------------------------------------
+case("specialize-large-snap")(lambda tmp: nedyn.specialize(nedyn.planar_2r(), snap=0.5))
+case("codegen-unknown-language")(lambda tmp: nedyn.codegen(nedyn.planar_2r(), "fortran"))
+case("codegen-unknown-function")(lambda tmp: nedyn.codegen(nedyn.planar_2r(), "c", functions=["jacobian"]))
+case("codegen-bad-prefix")(lambda tmp: nedyn.codegen(nedyn.planar_2r(), "c", prefix="my-arm"))
+
 # --- renamed keywords, attributes and keys (nedyn.renamed) --------------------------------------------------
 case("renamed-keyword")(lambda tmp: nedyn.planar_2r().with_payload(1.0, (0, 0, 0), link="tool"))
 case("renamed-attribute")(lambda tmp: nedyn.PayloadEstimate(
@@ -414,6 +420,7 @@ case("cli-empty-payload")(lambda tmp: main(["loads", "2r", "--trajectory", _cycl
                                             "--payload", "", "--out", str(tmp / "o.csv")]))
 case("cli-check-code")(lambda tmp: main(["check", "--term", "M[0,0]", "--expr", "__import__('os').getcwd()"]))
 case("cli-check-too-large")(lambda tmp: main(["check", "--term", "H11", "--expr", "(m1+m2+l1+l2+lc1+lc2+I1+I2+g)**64"]))
+case("cli-codegen-bad-prefix")(lambda tmp: main(["codegen", "2r", "--out", str(tmp / "o"), "--prefix", "1arm"]))
 
 
 def _loads_of(tmp, header):

@@ -184,3 +184,14 @@ def test_an_empty_payload_spec_is_an_error(tmp_path, text):
         nedyn.parse_payload(text.format(empty=empty))
     with pytest.raises(ModelError, match=r"--payload: expected a payload spec such as m=5,com=0,0,0\.1, got NoneType"):
         nedyn.parse_payload(None)
+
+
+def test_an_unpickled_robot_keeps_its_model_read_only_and_the_fast_path():
+    import pickle
+
+    robot = nedyn.planar_2r()
+    assert robot.compiled.n == 2                     # built: the cached model travels with the robot
+    again = pickle.loads(pickle.dumps(robot))
+    assert not again.compiled.array.flags.writeable  # as the kernels' lean signatures take it
+    q = np.array([0.3, -0.4])
+    np.testing.assert_array_equal(nedyn.inverse_dynamics(again, q, q, q), nedyn.inverse_dynamics(robot, q, q, q))

@@ -202,11 +202,12 @@ def worst_bearing_loads(robot, q, qd, qdd, bases, offset, keep=1):
     bases, offset = np.ascontiguousarray(bases, dtype=float), np.ascontiguousarray(offset, dtype=float)
     count = flat[0].shape[0]
     shape = (len(QUANTITIES), n, keep)
+    # a specialised robot's generated block (nedyn.specialize) has the generic one's arguments
+    block = _lanes.worst_lanes_block if robot.generated is None else robot.generated.block_for(_lanes.worst_lanes_block)
 
     def part(start, stop):
         best, where = np.full(shape, -np.inf), np.full(shape, -1, dtype=np.int64)
-        status, sample = watched_call(_lanes.worst_lanes_block, (model, *flat, bases, offset, best, where),
-                                      start, stop)
+        status, sample = watched_call(block, (model, *flat, bases, offset, best, where), start, stop)
         return status, sample, best, where
 
     parts = map_chunks(part, count)

@@ -227,7 +227,7 @@ def bearing_split(basis, prismatic, d, fk, nk):
 
 
 @njit(**HELPER)
-def _insert(best, where, quantity, i, value, sample):
+def insert_best(best, where, quantity, i, value, sample):
     """Insert ``value`` of ``sample``, larger than the last kept, into the descending list best[quantity, i, :]
     (and where[...]); an equal value goes after the ones already kept (the earlier sample first)."""
     p = best.shape[2] - 1
@@ -266,7 +266,7 @@ def worst_lanes_block(model, q, qd, qdd, bases, offset, best, where, start, stop
                 if t > floor[0, i] or a > floor[1, i] or r > floor[2, i] or m > floor[3, i] or d > floor[4, i]:
                     for quantity, value in enumerate((t, a, r, m, d)):
                         if value > floor[quantity, i]:
-                            _insert(best, where, quantity, i, value, first + lane)
+                            insert_best(best, where, quantity, i, value, first + lane)
                             floor[quantity, i] = best[quantity, i, last]
     return OK, 0
 

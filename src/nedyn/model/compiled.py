@@ -71,7 +71,8 @@ class CompiledModel:
         # Unpickled (a robot sent to a forked pool or a Dask worker after its first use), the array comes back
         # writable.  Read-only again, as built: a writable array is another type to numba, so every kernel would
         # compile (or load from the disk cache) a second version in that process -- seconds of work, and code
-        # that need not agree with the first in the last bit (see tests/kernels/test_runner.py).
+        # that need not agree with the first in the last bit (see tests/kernels/test_runner.py); the lean
+        # fast path takes the read-only array only (a specialised robot's too).
         state["array"].setflags(write=False)
         self.__dict__.update(state)
 

@@ -48,6 +48,12 @@ class Robot:
         the other joints, ``n`` counts them, and every numeric function maps them to the tree's
         joints (``q_tree = G q + offset``) and its joint-space results back (``G^T tau``,
         ``G^T M G``).  ``bodies`` stays the whole tree.
+
+    Attributes
+    ----------
+    generated : nedyn.kernels.generated.GeneratedKernels or None
+        The kernels generated for this model when the robot comes from :func:`nedyn.specialize`
+        (the dynamics functions then run them); None otherwise, and for every copy (``replace``).
     """
 
     bodies: tuple[Body, ...]
@@ -55,6 +61,7 @@ class Robot:
     name: str = "robot"
     frames: tuple[Frame, ...] = ()
     mimic: tuple[Mimic, ...] = ()
+    generated: Any = field(default=None, init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str):
@@ -137,7 +144,8 @@ class Robot:
     def __repr__(self) -> str:
         kinds = "".join("R" if b.joint_type == "revolute" else "P" for b in self.joints)
         mimic = f", mimic={len(self.mimic)}" if self.mimic else ""
-        return f"Robot(name={self.name!r}, n={self.n}, joints={kinds}{mimic})"
+        specialised = ", specialised" if self.generated else ""
+        return f"Robot(name={self.name!r}, n={self.n}, joints={kinds}{mimic}{specialised})"
 
     # --- lookups ----------------------------------------------------------------------
     def body_index(self, key: int | str) -> int:
