@@ -147,9 +147,9 @@ def test_identification_time_is_reasonable(ur5):
     data = cases.clean(ur5, seed=0)
     import time
 
-    start = time.perf_counter()
+    start = time.process_time()      # CPU seconds: what other processes do does not count
     nedyn.identify_payload(**data)
-    assert time.perf_counter() - start < 30
+    assert time.process_time() - start < 30
 
 
 # --- bad input -----------------------------------------------------------------------------------------

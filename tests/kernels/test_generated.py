@@ -201,7 +201,10 @@ def _children(tmp_path, count):
 
 
 def test_two_processes_generating_at_once_and_a_third_loading(tmp_path):
-    assert _children(tmp_path, 2) == [0, 0]                      # both compiled
+    # both succeed; the first to finish compiles, the other compiles too or (started later) loads its result:
+    # which of the two happens is the processes' timing, not something to assert
+    hits = _children(tmp_path, 2)
+    assert 0 in hits and set(hits) <= {0, 1}, hits
     files = sorted(os.listdir(tmp_path / "generated"))
     assert [f for f in files if f.endswith(".py")] == [f"g_{generated.content_key(_arm_array(), 1e-12)}.py"]
     assert not [f for f in files if f.endswith(".tmp")]

@@ -47,10 +47,10 @@ def test_yaml_alias_bomb_is_refused_at_once(tmp_path):
     assert len(text.encode()) < 600
     path = tmp_path / "bomb.yaml"
     path.write_text(text)
-    start = time.perf_counter()
+    start = time.process_time()
     with pytest.raises(nedyn.ModelError, match=r"bomb.yaml:2:\d+: not valid YAML \(aliases \(\*name\) are not allowed"):
         from_dh_file(str(path))
-    assert time.perf_counter() - start < 1.0
+    assert time.process_time() - start < 1.0
 
 
 def test_yaml_aliased_name_is_refused(tmp_path):

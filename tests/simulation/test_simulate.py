@@ -194,10 +194,10 @@ def _nan_after(t0):
 def test_bad_options_are_value_errors_before_anything_runs(kw, message):
     args = dict(duration=1.0)
     args.update(kw)
-    start = time.perf_counter()
+    start = time.process_time()
     with pytest.raises(ValueError, match=message):
         nedyn.simulate(nedyn.planar_2r(), [0.0, 0.0], None, **args)
-    assert time.perf_counter() - start < 1.0          # refused up front, nothing allocated or integrated
+    assert time.process_time() - start < 1.0          # refused up front, nothing allocated or integrated
 
 
 @pytest.mark.parametrize("dt", [None, 0.01])
