@@ -56,7 +56,7 @@ class RatingCheck:
     duty : DutyCycle
         The cycle checked, its bearing centres those of the ratings (None for an envelope).
     moving : ndarray (n,) of bool
-        Whether the joint moves: max |qd| above ``STILL_SPEED`` (1e-6 rad/s, m/s) over the cycle.
+        Whether the joint moves: max ``|qd|`` above ``STILL_SPEED`` (1e-6 rad/s, m/s) over the cycle.
     oscillation_angle_deg : ndarray (n,)
         Half-angle theta (deg) of a rated bearing's joint that swings within less than a turn, else NaN.
     impact_torque, allowed_impacts : ndarray (n,)

@@ -146,7 +146,8 @@ def _solve(Y, b):
 def parameters_in(pi10: NDArray[np.float64], pose: NDArray[np.float64]) -> NDArray[np.float64]:
     """[m, m c, I_O] of a body given in a frame at ``pose`` (4x4) in another frame, in that other frame (linear).
 
-    With r' = R r + p: h' = R h + m p, I_O' = R I_O R^T + m (|p|^2 1 - p p^T) + 2 (p . R h) 1 - p (R h)^T - (R h) p^T.
+    With ``r' = R r + p``: ``h' = R h + m p``,
+    ``I_O' = R I_O R^T + m (|p|^2 1 - p p^T) + 2 (p . R h) 1 - p (R h)^T - (R h) p^T``.
     """
     m, h, inertia = pi10[0], pi10[1:4], matrix(pi10[4:])
     R, p = pose[:3, :3], pose[:3, 3]

@@ -10,7 +10,7 @@ robot's rated payload and against what a body of that mass and size can be.
   flagged fit.
 * **Physical bounds** for a payload lying within ``payload_radius`` R (m) of the frame's origin
   (the flange): its centre of mass c is within R of it, and its inertia about c obeys
-  tr(I_c) / 2 = integral |r - c|^2 dm <= m (R^2 - |c|^2) (the mass lies in the ball of radius R);
+  ``tr(I_c) / 2 = integral |r - c|^2 dm <= m (R^2 - |c|^2)`` (the mass lies in the ball of radius R);
   an estimate outside either is a flagged fit (three standard deviations allowed).
 
 A flagged fit has ``fit_ok`` False and a warning naming the quantity, the value and the bound
