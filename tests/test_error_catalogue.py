@@ -100,6 +100,10 @@ case("dhfile-yaml11-octal")(lambda tmp: from_dh_file(_file(tmp, "t.yaml", "name:
                                                                            "    mass: 1.0\n    d: 010\n")))
 case("dhfile-yaml-duplicate-key")(lambda tmp: from_dh_file(_file(tmp, "t.yaml", "name: t\nlinks:\n  - a: 0.5\n"
                                                                                  "    mass: 1.0\n    a: 0.7\n")))
+case("dhfile-yaml-complex-key")(lambda tmp: from_dh_file(_file(tmp, "t.yaml", "name: t\nlinks:\n  - {a: 0.5}\n"
+                                                                               "? [a, b]\n: 1\n")))
+case("dhfile-symbolic-infinite")(lambda tmp: from_dh_file(_file(tmp, "t.yaml", "name: t\nlinks:\n  - {a: l1, mass: 1, "
+                                                                                "inertia: [1e999, 1, 1, 0, 0, 0]}\n")))
 case("dhfile-tool-not-rigid")(lambda tmp: _dh(tmp, top="tool = [[2, 0, 0, 0], [0, 2, 0, 0], [0, 0, 2, 0.1], "
                                                        "[5, 5, 5, 5]]"))
 case("dhfile-puma560-as-published")(lambda tmp: from_dh_file(os.path.join(os.path.dirname(__file__), "..",
@@ -319,6 +323,8 @@ case("rates-decreasing-stamps")(lambda tmp: derivatives(1.0 - 0.01 * np.arange(5
 case("rates-one-sample")(lambda tmp: _loads(tmp, [0.0]))
 case("rates-absurd-step")(lambda tmp: _loads(tmp, np.linspace(1e300, 2e300, 50)))
 case("ratings-out-of-range")(lambda tmp: _duty().check({"joint1": {"gear": {"ratio": 1e-320, "max_input_speed": 3e3}}}))
+case("ratings-integer-beyond-float")(lambda tmp: _size(tmp, "--ratings", _file(
+    tmp, "r.toml", "[joint1.bearing]\nallowable_tilting_moment = " + "9" * 400 + "\n")))
 case("ratings-huge-pitch-diameter")(lambda tmp: _size(tmp, "--ratings", _file(
     tmp, "r.toml", "[joint1.bearing]\nstatic_rating = 5000\npitch_diameter = 1e308\n")))
 case("bearing-offset-too-far")(lambda tmp: _duty(offset=1e300))

@@ -162,7 +162,10 @@ def _value(raw: Any, rule: str, where: str) -> Any:
         return _curve(raw, where)
     if isinstance(raw, bool) or not isinstance(raw, (int, float)):
         raise ModelError(f"{where}: expected a number, got {raw!r}")
-    value = float(raw)
+    try:
+        value = float(raw)
+    except OverflowError:       # an integer beyond any float (TOML integers are unbounded)
+        raise ModelError(f"{where}: {str(raw)[:20]}... is too large for a number") from None
     ok = {POSITIVE: value > 0, NON_NEGATIVE: value >= 0, FRACTION: 0 < value <= 1, AT_LEAST_ONE: value >= 1,
           FINITE: True}[rule]
     if not np.isfinite(value) or not ok:

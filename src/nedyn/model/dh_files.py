@@ -117,6 +117,9 @@ def _no_alias_loader() -> type:
             first = {}
             for key_node, _ in node.value:
                 key = self.construct_object(key_node, deep=deep)
+                if isinstance(key, (list, dict)):     # YAML's complex keys ("? [a, b]"): no field is named so
+                    raise yaml.MarkedYAMLError(problem="a key must be a name, not a sequence or mapping",
+                                               problem_mark=key_node.start_mark)
                 if isinstance(key, str) and key in first:
                     raise yaml.MarkedYAMLError(problem=f"key '{key}' appears twice in one mapping (first at line "
                                                f"{first[key]})", problem_mark=key_node.start_mark)

@@ -8,6 +8,7 @@ SymPy expressions pass through for symbolic robots.
 
 from __future__ import annotations
 
+import math
 import re
 import warnings
 from typing import Any
@@ -124,6 +125,8 @@ def exact(value: Any) -> Any:
             floats = x.atoms(sympy.Float)
             return x.xreplace({f: one(float(f)) for f in floats}) if floats else x
         x = float(x)
+        if not math.isfinite(x):      # no exact number is infinite or NaN
+            raise ModelError(f"expected a finite number, got {x!r}")
         r = round(x)
         return sympy.Integer(r) if abs(x - r) <= 1e-12 * max(1.0, abs(x)) else sympy.Rational(repr(x))
 
