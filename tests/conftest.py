@@ -29,6 +29,13 @@ URDFS = {
 }
 
 
+# The generated-kernel tests (tests/kernels/test_generated.py, tests/export/test_c.py) compile each robot's own
+# kernels, seconds to half a minute per robot.  By default they take the three URDFs that differ in kind -- a
+# serial arm, an arm whose fixed joints and fingers are merged and mimicked, a tree of legs -- beside random
+# chains, trees and DH arms; NEDYN_ALL_ROBOTS=1 takes every URDF above (the full run, before a release).
+GENERATED_URDFS = sorted(URDFS) if os.environ.get("NEDYN_ALL_ROBOTS") == "1" else ["panda", "solo12", "ur5"]
+
+
 def urdf_path(name):
     if ROBOTS_DIR is None:
         pytest.skip("example-robot-data is not installed (pip install -e '.[test]')")

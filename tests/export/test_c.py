@@ -11,7 +11,7 @@ import subprocess
 
 import numpy as np
 import pytest
-from conftest import URDFS, pin_config, urdf_path
+from conftest import GENERATED_URDFS, pin_config, urdf_path
 from specialised import TOLERANCE, close, random_dh, random_tree, states
 
 import nedyn
@@ -74,7 +74,7 @@ def run_driver(exe, robot, q, qd, qdd, tau):
     return result
 
 
-ROBOTS = sorted(URDFS) + ["random_tree", "random_chain", "random_dh"]
+ROBOTS = GENERATED_URDFS + ["random_tree", "random_chain", "random_dh"]
 
 
 def _robot(name):

@@ -17,7 +17,7 @@ import textwrap
 
 import numpy as np
 import pytest
-from conftest import URDFS, urdf_path
+from conftest import GENERATED_URDFS, urdf_path
 from specialised import close, compare_everything, random_robot, random_tree, states, suite_robot
 
 import nedyn
@@ -26,7 +26,7 @@ from nedyn.kernels import generated, tracing
 from nedyn.kernels.source import python_function, read_function
 
 
-@pytest.mark.parametrize("name", sorted(URDFS))
+@pytest.mark.parametrize("name", GENERATED_URDFS)
 def test_every_quantity_equals_the_generic_kernels(name):
     generic, fast = suite_robot(name)
     assert fast.generated is not None and generic.generated is None

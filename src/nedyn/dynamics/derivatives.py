@@ -21,22 +21,34 @@ Conventions
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from nedyn.dynamics.batch import Kernel
 from nedyn.dynamics.inverse import check_axes
+from nedyn.dynamics.reduction import independent_only
 from nedyn.kernels import derivatives, load_derivatives
 
 if TYPE_CHECKING:
     from nedyn.model.robot import Robot
 
-INVERSE = Kernel(derivatives.INVERSE_DERIVATIVES)
-FORWARD = Kernel(derivatives.FORWARD_DERIVATIVES)
-LOADS = Kernel(load_derivatives.LOAD_DERIVATIVES)
+
+
+def _tree_only(what: str) -> Callable[..., Any]:
+    """The ``constrained`` step of a derivative kernel: a robot with mimic joints is refused by name (the
+    derivatives of the reduced system are not a contraction of the tree's, as forward dynamics' are not)."""
+    def refuse(robot: Robot, *_: Any) -> Any:
+        independent_only(robot, what)
+    return refuse
+
+
+INVERSE = Kernel(derivatives.INVERSE_DERIVATIVES, constrained=_tree_only("inverse_dynamics_derivatives"))
+FORWARD = Kernel(derivatives.FORWARD_DERIVATIVES, constrained=_tree_only("forward_dynamics_derivatives"))
+LOADS = Kernel(load_derivatives.LOAD_DERIVATIVES, constrained=_tree_only("joint_loads_derivatives"))
 
 
 @dataclass(frozen=True, eq=False)
@@ -201,7 +213,7 @@ def inverse_dynamics_derivatives(robot: Robot, q: ArrayLike, qd: ArrayLike, qdd:
         tau, out = INVERSE.fast(robot, q, qd, qdd)
     else:
         check_axes(f_ext_axes, "f_ext_axes")
-        tau, out = INVERSE.batched(robot.compiled.array, (q, qd, qdd), (), f_ext, f_ext_axes == "world")
+        tau, out = INVERSE.call(robot, (q, qd, qdd), (), f_ext, f_ext_axes == "world")
     return _record(InverseDynamicsDerivatives, tau, out)
 
 
@@ -229,7 +241,7 @@ def forward_dynamics_derivatives(robot: Robot, q: ArrayLike, qd: ArrayLike, tau:
         qdd, out = FORWARD.fast(robot, q, qd, tau)
     else:
         check_axes(f_ext_axes, "f_ext_axes")
-        qdd, out = FORWARD.batched(robot.compiled.array, (q, qd, tau), (), f_ext, f_ext_axes == "world")
+        qdd, out = FORWARD.call(robot, (q, qd, tau), (), f_ext, f_ext_axes == "world")
     return _record(ForwardDynamicsDerivatives, qdd, out)
 
 
@@ -254,6 +266,6 @@ def joint_loads_derivatives(robot: Robot, q: ArrayLike, qd: ArrayLike, qdd: Arra
         tau, dtau, wrench, dwrench = LOADS.fast(robot, q, qd, qdd, local)
     else:
         check_axes(f_ext_axes, "f_ext_axes")
-        tau, dtau, wrench, dwrench = LOADS.batched(robot.compiled.array, (q, qd, qdd), (local,), f_ext,
+        tau, dtau, wrench, dwrench = LOADS.call(robot, (q, qd, qdd), (local,), f_ext,
                                                    f_ext_axes == "world")
     return JointLoadsDerivatives(tau, wrench, dwrench, dtau, axes)

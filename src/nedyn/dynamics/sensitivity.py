@@ -25,12 +25,15 @@ from numpy.typing import ArrayLike, NDArray
 from nedyn.dynamics.batch import Kernel, check_robot
 from nedyn.dynamics.inverse import check_axes
 from nedyn.dynamics.loads import JointLoads
+from nedyn.dynamics.reduction import independent_only
 from nedyn.kernels import regressor
 
 if TYPE_CHECKING:
     from nedyn.model.robot import Robot
 
-SENSITIVITY = Kernel(regressor.PAYLOAD_SENSITIVITY)
+# a robot with mimic joints is refused by name (its payload sensitivity is not a contraction of the tree's)
+SENSITIVITY = Kernel(regressor.PAYLOAD_SENSITIVITY,
+                     constrained=lambda robot, *_: independent_only(robot, "payload_sensitivity"))
 _PAIRS = ((0, 0), (0, 1), (1, 1), (0, 2), (1, 2), (2, 2))      # the six inertia entries, Pinocchio's order
 
 
