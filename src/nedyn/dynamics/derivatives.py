@@ -30,6 +30,7 @@ from numpy.typing import ArrayLike
 
 from nedyn.dynamics.batch import Kernel
 from nedyn.dynamics.inverse import check_axes
+from nedyn.dynamics.loads import WrenchHalves
 from nedyn.dynamics.reduction import independent_only
 from nedyn.kernels import derivatives, load_derivatives
 
@@ -96,7 +97,7 @@ class ForwardDynamicsDerivatives:
 
 
 @dataclass(frozen=True, eq=False)
-class JointLoadsDerivatives:
+class JointLoadsDerivatives(WrenchHalves):
     """The joint loads of :func:`nedyn.joint_loads` and their derivatives (an immutable record).
 
     Arrays of derivatives are indexed [joint i, component c, variable j]: ``dforce_dq[..., i, c, j]``
@@ -128,14 +129,6 @@ class JointLoadsDerivatives:
     dwrench: np.ndarray
     dtau: np.ndarray
     axes: str
-
-    @property
-    def force(self) -> np.ndarray:
-        return self.wrench[..., :3]
-
-    @property
-    def moment(self) -> np.ndarray:
-        return self.wrench[..., 3:]
 
     @property
     def dforce_dq(self) -> np.ndarray:

@@ -20,8 +20,22 @@ if TYPE_CHECKING:
 LOADS = Kernel(rne_lanes.LOADS, ((0,), ()))      # tau and the joint wrenches (bodies, 6), world or joint axes
 
 
+class WrenchHalves:
+    """``force`` and ``moment``: the two halves of a record's ``wrench`` (..., n, 6), as views."""
+
+    wrench: np.ndarray
+
+    @property
+    def force(self) -> np.ndarray:
+        return self.wrench[..., :3]
+
+    @property
+    def moment(self) -> np.ndarray:
+        return self.wrench[..., 3:]
+
+
 @dataclass(frozen=True, eq=False)
-class JointLoads:
+class JointLoads(WrenchHalves):
     """Joint torques and the reaction wrench at every joint (an immutable record).
 
     Attributes
@@ -49,14 +63,6 @@ class JointLoads:
     axes: str
     robot: Robot | None = None
     q: ArrayLike | None = None
-
-    @property
-    def force(self) -> np.ndarray:
-        return self.wrench[..., :3]
-
-    @property
-    def moment(self) -> np.ndarray:
-        return self.wrench[..., 3:]
 
     def components(self, offset: ArrayLike = 0.0, robot: Robot | None = None,
                    q: ArrayLike | None = None) -> BearingLoads:
