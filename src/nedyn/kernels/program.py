@@ -29,6 +29,7 @@ generated kernel reports :data:`~nedyn.kernels.common.SINGULAR` when an assumpti
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import TypeAlias
 
@@ -45,8 +46,10 @@ def _sign(x: float) -> float:
     return 1.0 if x > 0 else -1.0 if x < 0 else x
 
 
-_CONSTANT_UNARY = {"neg": lambda x: -x, "cos": math.cos, "sin": math.sin, "abs": abs, "sign": _sign,
-                   "sqrt": lambda x: math.sqrt(x) if x >= 0 else math.nan}
+_CONSTANT_UNARY: dict[str, Callable[[float], float]] = {
+    "neg": lambda x: -x, "cos": math.cos, "sin": math.sin, "abs": abs, "sign": _sign,
+    "sqrt": lambda x: math.sqrt(x) if x >= 0 else math.nan,
+}
 
 
 def _divide(a: float, b: float) -> float:
@@ -56,8 +59,10 @@ def _divide(a: float, b: float) -> float:
     return math.nan if a == 0 or math.isnan(a) else math.copysign(math.inf, a) * math.copysign(1.0, b)
 
 
-_CONSTANT_BINARY = {"add": lambda a, b: a + b, "sub": lambda a, b: a - b, "mul": lambda a, b: a * b,
-                    "div": _divide, "max": lambda a, b: b if b > a else a}
+_CONSTANT_BINARY: dict[str, Callable[[float, float], float]] = {
+    "add": lambda a, b: a + b, "sub": lambda a, b: a - b, "mul": lambda a, b: a * b,
+    "div": _divide, "max": lambda a, b: b if b > a else a,
+}
 
 
 class Value:
