@@ -115,10 +115,7 @@ def read_ratings(source: dict[str, Any] | str | os.PathLike[str]) -> tuple[dict[
         return source, "ratings"
     if not isinstance(source, (str, os.PathLike)):
         raise ModelError(f"ratings: expected a dict or the path of a TOML file, got {type(source).__name__}")
-    try:
-        import tomllib
-    except ModuleNotFoundError:          # Python 3.10
-        import tomli as tomllib
+    import tomllib
     path = os.fspath(source)
     try:
         with open(path, "rb") as fh:

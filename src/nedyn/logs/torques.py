@@ -65,10 +65,7 @@ def refusal(what: str, kind: str, source: str | None, has_constants: bool) -> st
 
 
 def _table(path: str) -> dict[str, Any]:
-    try:
-        import tomllib
-    except ImportError:  # pragma: no cover - Python 3.10
-        import tomli as tomllib
+    import tomllib
 
     try:
         with open(path, "rb") as fh:

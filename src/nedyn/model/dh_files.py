@@ -176,10 +176,7 @@ def _load_table(path):
     except OSError as exc:
         raise ModelError(f"{path}: cannot read ({exc.strerror})") from None
     if ext == ".toml":
-        try:
-            import tomllib
-        except ModuleNotFoundError:          # Python 3.10
-            import tomli as tomllib
+        import tomllib
         try:
             return tomllib.loads(raw.decode("utf-8"))
         except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
