@@ -219,4 +219,4 @@ def _rms(measured: NDArray[np.float64], predicted: NDArray[np.float64]) -> dict[
     rms = np.sqrt(np.mean(err ** 2, axis=0))
     scale = np.sqrt(np.mean(measured ** 2, axis=0))
     return dict(rms=rms, relative=rms / np.where(scale > 0, scale, np.nan),
-                overall=float(np.linalg.norm(err) / max(np.linalg.norm(measured), 1e-300)))
+                overall=float(np.linalg.norm(err)) / max(float(np.linalg.norm(measured)), 1e-300))

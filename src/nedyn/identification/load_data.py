@@ -39,6 +39,7 @@ import numpy as np
 
 from nedyn.errors import ModelError
 from nedyn.identification import vendor_text
+from nedyn.literals import comment_text
 
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike, NDArray
@@ -262,8 +263,9 @@ def load_data_inertia(load_data: LoadData | str) -> tuple[float, NDArray[np.floa
 
 # --- text ---------------------------------------------------------------------------------------------
 def _comment(ld):
+    # one line of free text in the controller's program: no line break, nothing that ends a comment
     where = f" in frame '{ld.frame}'" if ld.frame not in (None, "") else ""
-    return f"payload from nedyn{where}" + (f"; {ld.note}" if ld.note else "")
+    return comment_text(f"payload from nedyn{where}" + (f"; {ld.note}" if ld.note else ""))
 
 
 def parse_load_data(text: str, vendor: str | None = None, source: str = "load data") -> LoadData:
