@@ -83,7 +83,22 @@ def atomic_write(path: StrPath, data: str | bytes, force: bool = False) -> None:
         return
     folder = os.path.dirname(os.path.abspath(path))
     os.makedirs(folder, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=folder, prefix=".nedyn-", suffix=".tmp")
+    tmp = write_staged(folder, data, 0o666 & ~current_umask())     # the usual permissions of a new file
+    try:
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def write_staged(folder: StrPath, data: str | bytes, mode: int, prefix: str = ".nedyn-") -> str:
+    """A new temporary file in ``folder`` holding ``data`` (str as UTF-8), permissions ``mode``; its path.
+
+    The file is created exclusively (``O_EXCL``, never through a link, by :func:`tempfile.mkstemp`)
+    and is removed again if writing fails (a full disk), so the caller gets a whole file or an
+    ``OSError``; it renames (or links) the file into place itself."""
+    fd, tmp = tempfile.mkstemp(dir=folder, prefix=prefix, suffix=".tmp")
     try:
         if isinstance(data, bytes):
             with os.fdopen(fd, "wb") as binary:
@@ -91,12 +106,12 @@ def atomic_write(path: StrPath, data: str | bytes, force: bool = False) -> None:
         else:
             with os.fdopen(fd, "w", newline="", encoding="utf-8") as text:
                 text.write(data)
-        os.chmod(tmp, 0o666 & ~current_umask())     # mkstemp makes 0600; give the file the usual permissions
-        os.replace(tmp, path)
+        os.chmod(tmp, mode)     # exactly ``mode``: mkstemp's 0600 is masked by the umask
     except BaseException:
         if os.path.exists(tmp):
             os.unlink(tmp)
         raise
+    return tmp
 
 
 def _write_through(path: StrPath, data: bytes) -> None:
