@@ -22,7 +22,7 @@ __version__ = "0.1.0"
 
 # public name -> module (relative to the package) that defines it
 _EXPORTS = {
-    ".errors": ("DataFileError", "ModelError", "ModelWarning", "OutputExistsError"),
+    ".errors": ("CacheWarning", "DataFileError", "ModelError", "ModelWarning", "OutputExistsError"),
     ".model.body": ("Body", "Frame", "Mimic"),
     ".model.robot": ("Robot",),
     ".model.builders": ("DHLink", "from_dh", "lecture_arm", "planar_2r"),

@@ -18,6 +18,17 @@ class ModelWarning(UserWarning):
     """
 
 
+class CacheWarning(UserWarning):
+    """nedyn did not use something it found in, or could not write, its generated-kernel cache.
+
+    Warned by :func:`nedyn.specialize` when the cache folder is not the user's own (another user
+    owns it, or others may write to it), cannot be written (no permission, a read-only or full
+    disk, a file where the folder should be), or holds a module nedyn did not write whole (planted,
+    damaged, a link).  The message names the folder or file and the rule; the kernels are generated
+    again (into a private temporary folder when the cache cannot be used), so the results are the same.
+    """
+
+
 class DataFileError(ValueError):
     """A data file (CSV log, table) is malformed; the message gives file, line and column."""
 
