@@ -24,28 +24,28 @@ import contextlib
 import dataclasses
 import functools
 import hashlib
-import importlib.util
 import os
 import pathlib
 import sys
-import tempfile
 import threading
+import warnings
+from collections.abc import Callable
 from types import ModuleType
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from nedyn.checks import non_negative
-from nedyn.io import current_umask
-from nedyn.kernels import crba, rne_lanes
+from nedyn.errors import CacheWarning
+from nedyn.kernels import cache_files, crba, rne_lanes
 from nedyn.kernels.spec import KernelSpec
 
 if TYPE_CHECKING:
     from nedyn.model.robot import Robot
 
-GENERATOR = 2       # the generated text's meaning; the sources below are hashed into the key as well
+GENERATOR = 3       # the generated text's meaning; the sources below are hashed into the key as well
 _SOURCES = ("program", "tracing", "source", "template", "layout", "emit", "blocks", "generated", "rne", "rne_lanes",
-            "crba", "vec3", "common", "spec")
+            "crba", "vec3", "common", "spec", "cache_files")
 _LOCK = threading.Lock()
 _LOADED: dict[str, GeneratedKernels] = {}
 
@@ -82,40 +82,6 @@ def content_key(model: np.ndarray, snap: float) -> str:
     digest.update(repr((model.shape, float(snap))).encode())
     digest.update(np.ascontiguousarray(model, dtype=np.float64).tobytes())
     return digest.hexdigest()[:32]
-
-
-def _write_once(path: str, text: str) -> None:
-    """``path`` with ``text``, unless it exists: written to a temporary file, then linked into place
-    (atomic; if another process linked first, its identical file stays)."""
-    folder = os.path.dirname(path)
-    os.makedirs(folder, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=folder, prefix=".g-", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as out:
-            out.write(text)
-        os.chmod(tmp, 0o666 & ~current_umask())
-        try:
-            os.link(tmp, path)
-        except FileExistsError:
-            pass
-        except OSError:         # a file system without hard links: a rename (which may replace an equal file)
-            os.replace(tmp, path)
-    finally:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(tmp)
-
-
-def _import(path: str, name: str) -> ModuleType:
-    spec = importlib.util.spec_from_file_location(name, path)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[name] = module
-    try:
-        spec.loader.exec_module(module)
-    except BaseException:
-        del sys.modules[name]
-        raise
-    return module
 
 
 def _generate(model: np.ndarray, snap: float, name: str, key: str) -> str:
@@ -171,24 +137,72 @@ class GeneratedKernels:
         return f"GeneratedKernels({self.name!r}, key={self.key!r}, snap={self.snap!r})"
 
 
+def _module_text(folder: str, key: str, generate: Callable[[], str]) -> tuple[str, str | None]:
+    """The checked text of the module of ``key`` in ``folder``, written first when missing or not nedyn's,
+    and a note for the warning when a file there was refused (None when none was).
+
+    Raises Refused when the folder is not the user's own, OSError when it cannot be made or written."""
+    cache_files.make_folder(folder)
+    problem = cache_files.folder_problem(folder)
+    if problem:
+        raise cache_files.Refused(problem)
+    path = os.path.join(folder, f"g_{key}.py")
+    data = b""
+    try:
+        return cache_files.read_sealed(path, key), None
+    except FileNotFoundError:
+        data = cache_files.seal(key, generate())
+        if cache_files.write_sealed(path, data, replace=False):
+            return data.decode("utf-8"), None
+        try:        # another process linked its module first: used when it checks
+            return cache_files.read_sealed(path, key), None
+        except (FileNotFoundError, cache_files.Refused) as exc:
+            refused: Exception = exc
+    except cache_files.Refused as exc:
+        refused = exc
+    data = data or cache_files.seal(key, generate())
+    with contextlib.suppress(OSError):      # earlier versions' staging name, never read now
+        os.unlink(path + ".new")
+    cache_files.write_sealed(path, data, replace=True)
+    note = f"{path}: {refused}; not imported, generated again" if isinstance(refused, cache_files.Refused) else None
+    return data.decode("utf-8"), note
+
+
+def _cached_module(key: str, generate: Callable[[], str]) -> tuple[str, str]:
+    """(path, checked text) of the module of ``key``: from :func:`cache_dir`, or, when that cannot be used
+    or written, from this process's private folder; at most one CacheWarning says what was not used."""
+    folder = cache_dir()
+    try:
+        text, note = _module_text(folder, key, generate)
+        if note:
+            warnings.warn(f"nedyn: generated-kernel cache: {note}", CacheWarning, stacklevel=4)
+        return os.path.join(folder, f"g_{key}.py"), text
+    except cache_files.Refused as exc:
+        why = f"{folder} {exc}, so another user could put code there that would run as this user"
+    except OSError as exc:      # no permission, a read-only or full disk, a file in the folder's place
+        why = f"{folder} cannot be written ({exc.strerror or type(exc).__name__})"
+    private = cache_files.private_folder()
+    warnings.warn(f"nedyn: the generated-kernel cache {why}; the kernels are generated into {private}, a "
+                  "temporary folder of this process, instead (make the cache a folder of your own, mode 700, "
+                  "or set NEDYN_CACHE_DIR to one)", CacheWarning, stacklevel=4)
+    path = os.path.join(private, f"g_{key}.py")
+    data = cache_files.seal(key, generate())
+    cache_files.write_sealed(path, data, replace=True)
+    return path, data.decode("utf-8")
+
+
 def load(model: np.ndarray, snap: float, name: str = "robot") -> GeneratedKernels:
-    """The generated kernels of a model array (generated and written if the cache lacks them)."""
+    """The generated kernels of a model array (generated and written if the cache lacks them or holds a
+    module that is not nedyn's; see the module docstring)."""
     key = content_key(model, snap)
     with _LOCK:
         kernels = _LOADED.get(key)
         if kernels is not None:
             return kernels
-        path = os.path.join(cache_dir(), f"g_{key}.py")
-        if not os.path.exists(path):
-            _write_once(path, _generate(model, snap, name, key))
-        module = sys.modules.get(f"nedyn_generated_{key}")
+        module = sys.modules.get(f"nedyn_generated_{key}")     # checked when it was executed
         if module is None:
-            try:
-                module = _import(path, f"nedyn_generated_{key}")
-            except SyntaxError:         # a damaged file (not one nedyn wrote whole): write it again
-                _write_once(path + ".new", _generate(model, snap, name, key))
-                os.replace(path + ".new", path)
-                module = _import(path, f"nedyn_generated_{key}")
+            path, text = _cached_module(key, lambda: _generate(model, snap, name, key))
+            module = cache_files.execute(path, text, f"nedyn_generated_{key}")
         kernels = _LOADED[key] = GeneratedKernels(module, key, np.array(model), float(snap), name)
         return kernels
 
