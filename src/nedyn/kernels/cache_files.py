@@ -151,8 +151,8 @@ def read_sealed(path: str, key: str) -> str:
         if exc.errno == errno.ELOOP:
             raise Refused("is a symbolic link") from None
         raise Refused(f"cannot be read ({exc.strerror or exc})") from None
-    with os.fdopen(fd, "rb") as fh:
-        info = os.fstat(fh.fileno())    # the status of what was opened, not of what the name means now
+    try:
+        info = os.fstat(fd)     # the status of what was opened, not of what the name means now
         if stat.S_ISDIR(info.st_mode):
             raise Refused("is a folder")
         if not stat.S_ISREG(info.st_mode):
@@ -162,7 +162,10 @@ def read_sealed(path: str, key: str) -> str:
             raise Refused(problem)
         if info.st_size > _LARGEST:
             raise Refused(f"is {info.st_size:,} bytes, larger than any generated module")
-        data = fh.read(_LARGEST + 1)
+        with os.fdopen(fd, "rb", closefd=False) as fh:      # only now: a file object refuses a folder (EISDIR)
+            data = fh.read(_LARGEST + 1)
+    finally:
+        os.close(fd)
     return unseal(data, key)
 
 
