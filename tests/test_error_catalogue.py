@@ -4,6 +4,7 @@ error type and message the row documents, and every case here has its row (and t
 import dataclasses
 import os
 import re
+import sys
 import warnings
 
 import numpy as np
@@ -279,6 +280,40 @@ case("dynamics-huge-broadcast")(lambda tmp: nedyn.inverse_dynamics(nedyn.planar_
 
 # --- generated code (specialize, codegen) ----------------------------------------------------------------
 case("specialize-large-snap")(lambda tmp: nedyn.specialize(nedyn.planar_2r(), snap=0.5))
+def _specialize_with_cache(tmp, make):
+    """specialize with NEDYN_CACHE_DIR at ``make(tmp, key)``, nothing of the robot's kernels in memory."""
+    from nedyn.kernels import generated
+
+    arm = nedyn.planar_2r(m1=3.5)
+    key = generated.content_key(arm.compiled.array, 1e-12)
+    generated._LOADED.pop(key, None)
+    sys.modules.pop(f"nedyn_generated_{key}", None)
+    old = os.environ.get("NEDYN_CACHE_DIR")
+    os.environ["NEDYN_CACHE_DIR"] = make(tmp, key)
+    try:
+        return nedyn.specialize(arm)
+    finally:
+        if old is None:
+            del os.environ["NEDYN_CACHE_DIR"]
+        else:
+            os.environ["NEDYN_CACHE_DIR"] = old
+
+
+def _planted(tmp, key):
+    (tmp / "cache").mkdir(mode=0o700)
+    (tmp / "cache" / f"g_{key}.py").write_text("import os\n")
+    return str(tmp / "cache")
+
+
+def _shared(tmp, key):
+    (tmp / "cache").mkdir()
+    os.chmod(tmp / "cache", 0o777)
+    return str(tmp / "cache")
+
+
+case("specialize-planted-module")(lambda tmp: _specialize_with_cache(tmp, _planted))
+case("specialize-shared-cache-folder")(lambda tmp: _specialize_with_cache(tmp, _shared))
+case("specialize-unwritable-cache-folder")(lambda tmp: _specialize_with_cache(tmp, lambda t, key: _file(t, "f", "x")))
 case("codegen-unknown-language")(lambda tmp: nedyn.codegen(nedyn.planar_2r(), "fortran"))
 case("codegen-unknown-function")(lambda tmp: nedyn.codegen(nedyn.planar_2r(), "c", functions=["jacobian"]))
 case("codegen-bad-prefix")(lambda tmp: nedyn.codegen(nedyn.planar_2r(), "c", prefix="my-arm"))
@@ -480,7 +515,7 @@ case("cli-size-wrench-window")(lambda tmp: _size_still(tmp, extra=["--wrench", "
 ROW = re.compile(r"^\| `(?P<id>[a-z0-9-]+)` \| (?P<input>.+?) \| (?P<error>.+?) \| `(?P<message>.+)` \|$")
 TYPES = {"ModelError": ModelError, "ValueError": ValueError, "DataFileError": nedyn.DataFileError,
          "ExpressionError": ValueError, "TypeError": TypeError,
-         "AttributeError": AttributeError,
+         "AttributeError": AttributeError, "CacheWarning": nedyn.CacheWarning,
          "ModelWarning": ModelWarning, "IdentificationWarning": IdentificationWarning}
 
 

@@ -11,11 +11,24 @@ kernel (external wrenches, kinematics, Coriolis, regressor) stays generic.
 Generation (:mod:`nedyn.kernels.tracing`, :mod:`nedyn.kernels.template`) takes tenths of a second;
 the module is written once into the cache folder (:func:`cache_dir`) as ``g_<key>.py``, where
 the key hashes the model array, the snap tolerance and the generator (its version, the sources of
-the modules that generate and compile, numba's and llvmlite's versions).  The file is written to a
-temporary name and linked into place, so that when two processes generate the same model at
-once, the first link wins and the other process uses that file; numba's own cache, beside it,
-holds the compiled entry points (numba writes its files atomically too).  Entry points compile
-on their first call, as the generic ones do; a later process loads them from the cache.
+the modules that generate, compile and store it, numba's and llvmlite's versions).  A generated
+module runs as the user who imports it, so the cache is trusted only when it is nedyn's
+(:mod:`nedyn.kernels.cache_files` keeps the rules): the folder, and each parent nedyn creates, is
+made 0700 whatever the umask, and one another user owns or group or others may write is not used;
+each module is a 0600 file whose first line carries its key and the SHA-256 of the rest, read
+without following a link, checked (a regular file of this user, that key, that hash) and executed
+from the bytes checked.  A module that fails the check (planted, damaged, cut short, a folder or a
+link in its place) is never imported but generated again and renamed over it; a folder that cannot
+be used or written (another user's, a file, no permission, a read-only or full disk) is replaced by
+a private temporary folder of this process.  Either way one :class:`~nedyn.errors.CacheWarning`
+names the path and the rule, and the kernels are the same.
+
+A new module is written to a temporary file of the folder and linked into place, so that when two
+processes generate the same model at once, the first link wins and the other process uses that
+file; numba's own cache, beside it, holds the compiled entry points (numba writes its files
+atomically too).  Entry points compile on their first call, as the generic ones do; a later
+process loads them from the cache (``__file__`` is the module's real path, which numba's cache
+keys on).
 """
 
 from __future__ import annotations
