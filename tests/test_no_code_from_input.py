@@ -50,9 +50,10 @@ def _urdf(name: str, joint: str) -> str:
 
     link = ('<link name="{0}"><inertial><origin xyz="0.1 0 0"/><mass value="{1}"/>'
             '<inertia ixx="0.01" iyy="0.02" izz="0.02" ixy="0" ixz="0" iyz="0"/></inertial></link>')
-    # newlines as character references, so that XML keeps them in the attribute value
-    attr = quoteattr(name).replace("\n", "&#10;").replace("\r", "&#13;").replace("\x0c", "")
-    jattr = quoteattr(joint).replace("\n", "&#10;").replace("\r", "&#13;").replace("\x0c", "")
+    def attribute(text: str) -> str:   # line breaks as character references, which XML keeps in a value
+        return quoteattr(text).replace("\n", "&#10;").replace("\r", "&#13;").replace("\x0c", "")
+
+    attr, jattr = attribute(name), attribute(joint)
     return (f"<robot name={attr}>" + '<link name="base"/>' + link.format("l1", 2.0) + link.format("l2", 1.0)
             + f'<joint name={jattr} type="revolute"><parent link="base"/><child link="l1"/>'
             '<axis xyz="0 0 1"/><limit effort="100" velocity="3" lower="-3" upper="3"/></joint>'
@@ -151,13 +152,12 @@ def test_names_from_files_never_become_c(source, tmp_path):
 def test_the_literals_read_back_as_the_text():
     texts = ["ur5", 'a"""b', "a'b\"c", "line\nbreak\r\x0b\x0c\x1c\u2028", "*/ /* ??/ \\", "ä€😀", "\x00"]
     for text in texts:
-        assert eval(python_literal(text)) == text          # a literal we made, nothing else
         literal = python_literal(text)
+        assert eval(literal) == text          # a literal we made, nothing else
         assert "\n" not in literal and "\r" not in literal
     for text in texts:
         literal = c_literal(text)
         assert not any(bad in literal[1:-1] for bad in ('"', "*/", "/*", "??", "\n", "\r", "//"))
-        assert not any(bad in literal[1:-1].replace("\\\\", "") for bad in ("\\\n",))
 
 
 @pytest.mark.skipif(CC is None, reason="no C compiler installed")
