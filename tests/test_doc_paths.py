@@ -1,11 +1,12 @@
 """Every repository path README.md and docs/*.md name exists in the tree as it is.
 
-A path is a backticked name or a link's target.  Named from the repository's root when it starts with
-one of the root's folders or files (``tests/...``, ``src/nedyn/...``, ``pyproject.toml``); from
-``src/nedyn`` when it starts with the package's own name or one of its subpackages (``nedyn/io.py``,
-``kernels/rne.py``); a bare module name (``spatial.py``) exists somewhere under ``src``, ``tests`` or
-``benchmarks``; a link's target is relative to the document.  Placeholders (``g_<key>.py``, ``NAME.c``)
-and what a command writes (``sizing/duty.csv``, ``docs/_build/...``) are not paths of the tree.
+A path is a word of a backticked text (a name, or a command's argument) or a link's target.  It is
+named from the repository's root when it starts with one of the root's folders or files
+(``tests/...``, ``src/nedyn/...``, ``pyproject.toml``); from ``src/nedyn`` when it starts with the
+package's own name or one of its subpackages (``nedyn/io.py``, ``kernels/rne.py``); a bare module
+name (``spatial.py``) exists somewhere in the repository's folders; a link's target is relative to
+the document.  Placeholders (``g_<key>.py``, ``NAME.c``) and what a command writes
+(``sizing/duty.csv``, ``docs/_build/...``) are not paths of the tree.
 """
 
 import glob
@@ -19,7 +20,7 @@ PACKAGE = os.path.join(ROOT, "src", "nedyn")
 DOCUMENTS = [os.path.join(ROOT, "README.md"), *sorted(glob.glob(os.path.join(ROOT, "docs", "*.md")))]
 # folders a build or a command writes, never committed
 WRITTEN = ("docs/_build",)
-TOKEN = re.compile(r"`([^`\s]+)`|\]\(([^)\s]+)\)")
+TOKEN = re.compile(r"`([^`]+)`|\]\(([^)\s]+)\)")
 MODULE = re.compile(r"^[a-z_][a-z0-9_]*\.py$")
 # another project's files that a document cites (UR's RTDE client, in docs/load-data.md)
 ELSEWHERE = {"record.py", "csv_writer.py"}
@@ -55,9 +56,10 @@ def named_paths(text, document):
             target = os.path.normpath(os.path.join(os.path.dirname(document), link.split("#")[0]))
             found.append((line, link, [target]))
             continue
-        places = _candidates(code, document)
-        if places is not None:
-            found.append((line, code, places))
+        for word in code.split():
+            places = _candidates(word, document)
+            if places is not None:
+                found.append((line, word, places))
     return found
 
 
@@ -77,7 +79,7 @@ def test_the_paths_are_found_and_a_wrong_one_is_reported(tmp_path):
     document = tmp_path / "docs" / "note.md"
     document.parent.mkdir()
     document.write_text("See `tests/test_doc_paths.py::test_x`, `kernels/rne.py`, `nedyn/io.py`, `rne.py`,\n"
-                        "[the errors](errors.md), `tests/test_properties.py`, `kernels/nowhere.py`,\n"
+                        "[the errors](errors.md), `pytest tests/test_properties.py -q`, `kernels/nowhere.py`,\n"
                         "`no_such_module.py`, [gone](gone.md); not paths: `g_<key>.py`, `sizing/duty.csv`,\n"
                         "`docs/_build/html/index.html`, `numpy.ndarray`, [web](https://example.org).\n")
     tokens = [token for _, token, _ in named_paths(document.read_text(), str(document))]
