@@ -15,7 +15,8 @@ bias b (6) of the sensor, each sample gives six rows of ``[A(a - g, omega, omega
 The sensor's motion comes from the robot's kinematics at the logged joint positions
 (velocities and accelerations by the zero-phase Savitzky-Golay differentiation used elsewhere), or
 from a given orientation (and optionally position) differentiated the same way.  Channels are
-weighted by the inverse of their residual noise (two passes), the covariance is the HAC one of
+weighted by the inverse of their residual noise: three weighted solves, each setting the weights
+from its residuals' rms per channel, then a final solve with the last weights; the covariance is the HAC one of
 :mod:`.uncertainty`, an impossible body is made consistent by the constrained solve, and the fit
 is flagged when its residual follows the motion (as :mod:`.guards` does for joint torques).
 """
@@ -128,7 +129,8 @@ def sensor_motion(t, robot=None, q=None, frame=None, orientation=None, position=
 
 
 def _solve(Y, b):
-    """Two passes of channel-weighted least squares; (theta, Ww, bw, weighted rows, weighted residual)."""
+    """Channel-weighted least squares: three solves re-weighting the channels by their residuals' rms, then the
+    final solve; (theta, Ww, bw, weighted rows, weighted residual)."""
     N, k, p = Y.shape
     weights = np.ones(k)
     for _ in range(3):

@@ -7,11 +7,11 @@ a number every controller language reads), at fixed resolutions: mass to 0.1 g, 
 accepted, comments (``;`` KRL, ``!`` RAPID, ``#`` URScript and nedyn, ``<!-- -->`` XML) ignored,
 and a text that does not parse is a :class:`nedyn.ModelError` naming its line and field.
 
-Each reader returns ``(vendor, fields, frame, note)``: the vendor's fields in its own names and
-units (as :func:`nedyn.identification.load_data.load_data` makes them), the frame named in
-nedyn's own comment line (``payload from nedyn in frame 'tool0'``) or None, and what the text
-left implicit (an ABB ``tooldata``'s ``tload`` is in the wrist frame; URScript without an
-inertia means a zero one).
+Each reader returns ``(fields, note)``: the vendor's fields in its own names and units (as
+:func:`nedyn.identification.load_data.load_data` makes them), and what the text left implicit
+(an ABB ``tooldata``'s ``tload`` is in the wrist frame; URScript without an inertia means a zero
+one), else "".  The vendor whose syntax a text is in is :func:`detect`'s answer, and the frame
+named in nedyn's own comment line (``payload from nedyn in frame 'tool0'``) :func:`frame_of`'s.
 """
 
 from __future__ import annotations
