@@ -10,8 +10,8 @@ and a text that does not parse is a :class:`nedyn.ModelError` naming its line an
 Each reader returns ``(fields, note)``: the vendor's fields in its own names and units (as
 :func:`nedyn.identification.load_data.load_data` makes them), and what the text left implicit
 (an ABB ``tooldata``'s ``tload`` is in the wrist frame; URScript without an inertia means a zero
-one), else "".  The vendor whose syntax a text is in is :func:`detect`'s answer, and the frame
-named in nedyn's own comment line (``payload from nedyn in frame 'tool0'``) :func:`frame_of`'s.
+one), else "".  The vendor whose syntax a text is in is ``detect``'s answer, and the frame
+named in nedyn's own comment line (``payload from nedyn in frame 'tool0'``) ``frame_of``'s.
 """
 
 from __future__ import annotations
