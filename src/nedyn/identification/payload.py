@@ -13,8 +13,8 @@ of the regressor.  The torque the load causes is measured as
 Solve: the joints' rows are weighted by the inverse of their residual noise (two solves, each
 setting the weights from its residuals, then the final weighted solve), the parameter directions
 that the data cannot see are found by SVD and left out, and when the least-squares answer is not
-a physically possible body (or some directions are unseen) a constrained solve over the log-
-Cholesky form of the pseudo-inertia finds the nearest consistent one (see :mod:`.consistency`).
+a physically possible body (or some directions are unseen) a constrained solve over the
+log-Cholesky form of the pseudo-inertia finds the nearest consistent one (see :mod:`.consistency`).
 Standard deviations come from a HAC covariance that holds for residuals correlated in time
 (:mod:`.uncertainty`); logs that cannot be right are errors and fits the model does not explain
 are flagged (:mod:`.guards`).
