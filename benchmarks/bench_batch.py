@@ -11,7 +11,8 @@ machine the two-thread figures need both cores free.
 
 import numpy as np
 import pinocchio as pin
-from common import ratio_row, spread, ur5_path
+from common import FIGURES, ratio_row, spread, ur5_path
+from results import write_results
 
 import nedyn
 
@@ -37,22 +38,24 @@ def main():
     print(f"batches of {SAMPLES} samples, UR5 (per sample; medians of 5 runs)")
     for threads in (1, 2):
         nedyn.set_num_threads(threads)
-        print(f"-- {threads} thread{'s' if threads > 1 else ''}")
+        label = f"{threads} thread{'s' if threads > 1 else ''}"
+        print(f"-- {label}")
         ours_id = spread(lambda: nedyn.inverse_dynamics(robot, q, qd, qdd), 1, 5)
         pin_id = spread(lambda threads=threads: pin.rneaInParallel(threads, pool, Q, V, A, out), 1, 5)
-        ratio_row("inverse_dynamics vs rneaInParallel", tuple(t / SAMPLES for t in ours_id),
+        ratio_row(f"inverse_dynamics vs rneaInParallel, {label}", tuple(t / SAMPLES for t in ours_id),
                   tuple(t / SAMPLES for t in pin_id), 0.2)
         pin_fd = spread(lambda threads=threads: pin.abaInParallel(threads, pool, Q, V, A, out), 1, 5)
-        ratio_row("forward_dynamics vs abaInParallel",
+        ratio_row(f"forward_dynamics vs abaInParallel, {label}",
                   tuple(t / SAMPLES for t in spread(lambda: nedyn.forward_dynamics(robot, q, qd, qdd), 1, 5)),
                   tuple(t / SAMPLES for t in pin_fd), 0.5)
-        ratio_row("mass_matrix vs a Python loop over crba",
+        ratio_row(f"mass_matrix vs a Python loop over crba, {label}",
                   tuple(t / SAMPLES for t in spread(lambda: nedyn.mass_matrix(robot, q), 1, 5)),
                   tuple(t / 20000 for t in spread(lambda: [pin.crba(model, data, x) for x in q[:20000]], 1, 3)),
                   0.5)
-        ratio_row("joint_loads vs inverse_dynamics (both nedyn)",
+        ratio_row(f"joint_loads vs inverse_dynamics (both nedyn), {label}",
                   tuple(t / SAMPLES for t in spread(lambda: nedyn.joint_loads(robot, q, qd, qdd), 1, 5)),
                   tuple(t / SAMPLES for t in ours_id), 2.0)
+    write_results("batch", FIGURES)
 
 
 if __name__ == "__main__":

@@ -25,8 +25,9 @@ import tempfile
 
 import numpy as np
 import pinocchio as pin
-from common import ratio_row, robots_dir, spread
+from common import FIGURES, ratio_row, robots_dir, spread, value
 from numba import njit
+from results import write_results
 
 import nedyn
 from nedyn.kernels import tracing
@@ -96,14 +97,15 @@ def single_calls(name, robot, fast, model, data, rng):
     for function, call in calls.items():
         anchor, theirs, target = anchors[function]
         ours = spread(lambda call=call: call(fast), CALLS)
-        ratio_row(f"  {function} specialised vs {anchor}", ours, theirs, target)
-        ratio_row(f"  {function} today (generic) vs {anchor}", spread(lambda call=call: call(robot), CALLS), theirs)
+        ratio_row(f"{name}: {function} specialised vs {anchor}", ours, theirs, target)
+        ratio_row(f"{name}: {function} generic vs {anchor}", spread(lambda call=call: call(robot), CALLS), theirs)
+        value(f"{name}: {function} generated kernel alone (compiled loop)", own[function], "s")
         print(f"    generated kernel alone {own[function] * 1e6:7.3f} us/call (compiled loop); "
               f"the Python call's overhead {(ours[0] - own[function]) * 1e6:6.3f} us")
     return rnea[0]
 
 
-def machine_limit(fast, seconds):
+def machine_limit(name, fast, seconds):
     """Print the per-sample time beside the time of its flops at the machine's peak and of its memory traffic."""
     listing = tracing.inverse_dynamics(tracing.snapped(fast.compiled.array, fast.generated.snap))
     ops = [op for op, _ in listing.statements if op != "in"]
@@ -114,6 +116,8 @@ def machine_limit(fast, seconds):
     traffic = 8 * 4 * fast.n * 2                # q, qd, qdd read, tau written (and its line read first)
     bandwidth = 10e9                            # one core's streaming bandwidth, assumed
     limit = max(flops / peak, traffic / bandwidth)
+    value(f"{name}: batched specialised inverse_dynamics / the machine's limit (flops at peak, bytes at 10 GB/s)",
+          seconds / limit, "x")
     print(f"    machine limit (inverse dynamics): {flops} flops/sample ({calls} sin/cos/sqrt/div counted as 20) at "
           f"{peak / 1e9:.0f} GFLOP/s peak ({ghz:.2f} GHz x 16) = {flops / peak * 1e9:.1f} ns; {traffic} B at "
           f"{bandwidth / 1e9:.0f} GB/s = {traffic / bandwidth * 1e9:.1f} ns; measured {seconds * 1e9:.1f} ns = "
@@ -146,16 +150,16 @@ def batches(name, robot, fast, model, rng):
     time("aba", lambda: pin.abaInParallel(1, pool, Q, V, A, out))
     print(f"batches of {SAMPLES} samples ({name}, one thread; per sample, medians of 5 runs)")
     for who, r in (("specialised", fast), ("today (generic)", robot)):
-        ratio_row(f"  inverse_dynamics {who} vs rneaInParallel",
+        ratio_row(f"{name}: inverse_dynamics {who} vs rneaInParallel, per sample",
                   time(f"id {who}", lambda r=r: nedyn.inverse_dynamics(r, q, qd, qdd)), per["rnea"],
                   0.10 if r is fast else None, 1e9, "ns")
-        ratio_row(f"  forward_dynamics {who} vs abaInParallel",
+        ratio_row(f"{name}: forward_dynamics {who} vs abaInParallel, per sample",
                   time(f"fd {who}", lambda r=r: nedyn.forward_dynamics(r, q, qd, qdd)), per["aba"],
                   0.30 if r is fast else None, 1e9, "ns")
-        ratio_row(f"  joint_loads {who} vs its batched inverse_dynamics",
+        ratio_row(f"{name}: joint_loads {who} vs its batched inverse_dynamics, per sample",
                   time(f"jl {who}", lambda r=r: nedyn.joint_loads(r, q, qd, qdd)), per[f"id {who}"],
                   1.3 if r is fast else None, 1e9, "ns")
-    machine_limit(fast, per["id specialised"][0])
+    machine_limit(name, fast, per["id specialised"][0])
     nedyn.set_num_threads(threads)
 
 
@@ -177,7 +181,8 @@ def c_calls(name, robot, rnea_seconds):
     seconds = dict((key, float(value)) for key, value in (line.split() for line in lines if line))
     print(f"generated C ({name}, {os.path.basename(cc)} -O2; medians of 7 x 200000 calls) vs a pinocchio.rnea call")
     for function, target in (("inverse_dynamics", 0.3), ("joint_loads", 0.5)):
-        ratio = seconds[function] / rnea_seconds
+        ratio = value(f"{name}: generated C {function}, one call ({os.path.basename(cc)} -O2) / a pinocchio.rnea call",
+                      seconds[function] / rnea_seconds, "x", target)
         verdict = "ok" if ratio <= target else f"MISSED (target <= {target}x)"
         print(f"  {function:<18} C {seconds[function] * 1e6:7.3f} us   rnea {rnea_seconds * 1e6:7.3f} us   "
               f"ratio {ratio:6.3f}x  {verdict}")
@@ -222,7 +227,9 @@ def generation(names):
             today = _first(path, "generic", generic)
             first = _first(path, "specialised", own)
             again = _first(path, "specialised", own)
-        ratio = first / today
+        ratio = value(f"{name}: specialize + all 8 entry points / the generic first inverse_dynamics, fresh caches",
+                      first / today, "x", target)
+        value(f"{name}: a second process loading the cached kernels", again, "s", 0.5)
         verdict = "ok" if ratio <= target else f"MISSED (target <= {target}x)"
         print(f"  {name:<10} today's first inverse_dynamics {today:6.2f} s; specialize + all 8 entry points "
               f"{first:6.2f} s = {ratio:5.2f}x  {verdict}; second process {again:5.2f} s  "
@@ -238,7 +245,7 @@ def envelope(robot, fast):
         load_envelope(r, samples=2 ** 12, qdd_max=10.0, refine=False)
     ours, theirs = (spread(lambda r=r: load_envelope(r, samples=samples, qdd_max=10.0, refine=False), 1, 3)
                     for r in (fast, robot))
-    ratio_row(f"load_envelope, {samples} states: specialised vs today", ours, theirs, None, 1e3, "ms")
+    ratio_row(f"load_envelope, {samples} states: specialised vs generic", ours, theirs, None, 1e3, "ms")
 
 
 def main():
@@ -252,6 +259,7 @@ def main():
             c_calls(name, robot, rnea)
             envelope(robot, fast)
     generation([("ur5", 3.0), ("panda", 8.0)] + ([] if "--skip-talos" in sys.argv else [("talos", 30.0)]))
+    write_results("codegen", FIGURES)
 
 
 if __name__ == "__main__":

@@ -17,7 +17,8 @@ import subprocess
 import sys
 import tempfile
 
-from common import ur5_path
+from common import FIGURES, ur5_path, value
+from results import write_results
 
 # One child process per case: time the first single call, then the first batched call.
 CHILD = r"""
@@ -74,6 +75,8 @@ def first_calls(repeat):
         single = statistics.median(r["single"] for r in runs)
         batch = statistics.median(r["batch"] for r in runs)
         setup = statistics.median(r["setup"] for r in runs)
+        value(f"first {name} call (after import and the URDF)", single, "s", target)
+        value(f"the first batched {name} call after it", batch, "s", 3.0)
         print(f"  {name:<18} single {single:5.2f} {verdict(single, target):<26} batched +{batch:5.2f} "
               f"{verdict(batch, 3.0):<26} (import + URDF {setup:.2f})")
 
@@ -94,6 +97,11 @@ def commands(repeat):
             warm_import = statistics.median(timed([sys.executable, "-c", "import nedyn"], env)
                                             for _ in range(repeat))
             warm_help = statistics.median(timed(nedyn_cmd + ["--help"], env) for _ in range(repeat))
+    value("a fresh install's first `nedyn lecture` (kernels and matplotlib's font cache built)",
+          statistics.median(cold), "s", 30.0)
+    value("`nedyn lecture`, kernels cached", warm_lecture, "s", 3.0)
+    value("`import nedyn`, whole process", warm_import, "s", 0.3)
+    value("`nedyn --help`, whole process", warm_help, "s", 0.5)
     print("command line (median of", repeat, "runs; s; whole processes)")
     print(f"  first `nedyn lecture`, empty caches   {statistics.median(cold):6.2f}  "
           f"{verdict(statistics.median(cold), 30.0)}")
@@ -108,6 +116,7 @@ def main():
     args = parser.parse_args()
     first_calls(args.repeat)
     commands(args.repeat)
+    write_results("cold_start", FIGURES)
 
 
 if __name__ == "__main__":

@@ -10,7 +10,8 @@ compute the same thing.  Medians of 7 runs, with the range of the ratio over the
 
 import numpy as np
 import pinocchio as pin
-from common import ratio_row, spread, ur5_path
+from common import FIGURES, ratio_row, spread, ur5_path, value
+from results import write_results
 
 import nedyn
 
@@ -43,18 +44,21 @@ def small_calls(robot, q, qd, qdd):
              "non-contiguous": (strided[::2], qd, qdd), "Fortran (1, n)": (np.asfortranarray(q[None]), qd, qdd),
              "(1, n) batch": (q[None], qd[None], qdd[None])}
     for name, (a, b, c) in forms.items():
-        extra = spread(lambda a=a, b=b, c=c: nedyn.inverse_dynamics(robot, a, b, c), N // 4)[0] - base
+        extra = value(f"inverse_dynamics, one sample as {name}: time over the float64 vector",
+                      spread(lambda a=a, b=b, c=c: nedyn.inverse_dynamics(robot, a, b, c), N // 4)[0] - base, "s", 3e-6)
         verdict = "ok" if extra <= 3e-6 else "MISSED (target <= 3 us)"
         print(f"  {name:<16} +{extra * 1e6:6.2f} us  {verdict}")
     loads_base = spread(lambda: nedyn.mass_matrix(robot, q), N)[0]
-    extra = spread(lambda: nedyn.mass_matrix(robot, list(q)), N // 4)[0] - loads_base
+    extra = value("mass_matrix, one sample as list: time over the float64 vector",
+                  spread(lambda: nedyn.mass_matrix(robot, list(q)), N // 4)[0] - loads_base, "s", 3e-6)
     print(f"  mass_matrix list +{extra * 1e6:6.2f} us  {'ok' if extra <= 3e-6 else 'MISSED (target <= 3 us)'}")
 
 
 def controller_step(robot, q, qd):
     ctrl = nedyn.ComputedTorque(robot, kp=100.0, kd=20.0)
     ref = (q + 0.01, qd, np.zeros(robot.n))
-    median = spread(lambda: ctrl(0.0, q, qd, ref), N)[0]
+    median = value("ComputedTorque step (PD law + inverse dynamics)", spread(lambda: ctrl(0.0, q, qd, ref), N)[0],
+                   "s", 8e-6)
     verdict = "ok" if median <= 8e-6 else "MISSED (target <= 8 us)"
     print(f"ComputedTorque step (PD law + inverse dynamics)    {median * 1e6:6.2f} us  {verdict}")
 
@@ -73,6 +77,7 @@ def main():
     single_calls(robot, model, data, q, qd, qdd)
     small_calls(robot, q, qd, qdd)
     controller_step(robot, q, qd)
+    write_results("core", FIGURES)
 
 
 if __name__ == "__main__":

@@ -20,7 +20,8 @@ import tempfile
 
 import numpy as np
 import pinocchio as pin
-from common import ratio_row, spread, ur5_path
+from common import FIGURES, ratio_row, spread, ur5_path, value
+from results import write_results
 
 import nedyn
 
@@ -89,7 +90,8 @@ def batches(robot, model, data, samples, repeat):
              _loop(pin.computeRNEADerivatives, model, data, q, qd, qdd), None)]
     for name, ours, theirs, target in rows:
         ours_s, theirs_s = spread(ours, 1, repeat), spread(theirs, 1, repeat)
-        ratio_row(name, tuple(t / samples for t in ours_s), tuple(t / samples for t in theirs_s), target)
+        ratio_row(f"{name}, per sample", tuple(t / samples for t in ours_s), tuple(t / samples for t in theirs_s),
+                  target)
 
 
 def first_calls(repeat):
@@ -108,6 +110,9 @@ def first_calls(repeat):
         cpu = statistics.median(r["cpu"] for r in runs[entry])
         wall = statistics.median(r["wall"] for r in runs[entry])
         ratio = cpu / base
+        value(f"first {entry} call, CPU", cpu, "s")
+        if entry != "inverse_dynamics":
+            value(f"first {entry} call / the first inverse_dynamics (CPU)", ratio, "x", 2.0)
         verdict = "" if entry == "inverse_dynamics" else ("  ok" if ratio <= 2.0 else "  MISSED (target <= 2x)")
         print(f"  {entry:<30} cpu {cpu:5.2f} s  wall {wall:5.2f} s  {ratio:5.2f}x the first inverse_dynamics"
               f"{verdict}")
@@ -138,6 +143,7 @@ def main():
     if not args.skip_compile:
         first_calls(args.repeat)
     print(f"load average {os.getloadavg()[0]:.2f} at the end")
+    write_results("derivatives", FIGURES)
 
 
 if __name__ == "__main__":

@@ -12,7 +12,8 @@ import os
 import time
 
 import numpy as np
-from common import ur5_path
+from common import FIGURES, ur5_path, value
+from results import write_results
 
 import nedyn
 from nedyn.design import load_envelope
@@ -44,6 +45,11 @@ def per_sample(robot):
     t_jl = best_of(lambda: nedyn.joint_loads(robot, q, qd, qdd, axes="local")) / BATCH
     samples = 8 * BATCH
     t_env = best_of(lambda: load_envelope(robot, samples=samples, qdd_max=QDD_MAX, refine=False), 3) / samples
+    value("batched inverse_dynamics, per sample", t_id, "s")
+    value("batched joint_loads (local axes), per sample", t_jl, "s")
+    value("batched joint_loads / batched inverse_dynamics", t_jl / t_id, "x", 2.0)
+    value("load_envelope sampling + reduction / batched joint_loads (local axes), per sample", t_env / t_jl, "x",
+          1.3)
     print(f"batched inverse_dynamics       {t_id * 1e9:8.1f} ns/sample")
     print(f"batched joint_loads (local)    {t_jl * 1e9:8.1f} ns/sample   / inverse_dynamics {t_jl / t_id:5.2f}x"
           + verdict(t_jl / t_id, 2.0))
@@ -65,6 +71,10 @@ def ten_million(robot):
     total = time.perf_counter() - start
     sampling = best_of(lambda: load_envelope(robot, samples=10 ** 7, qdd_max=QDD_MAX, refine=False), 1)
     gap = max(float(np.max(g)) for g in env.gap.values())
+    value("10^7 batched joint_loads", loads, "s")
+    value("converging load_envelope, 10^7 states refined to a 1 % gap", total, "s")
+    value("converging load_envelope, 10^7 states / 10^7 batched joint_loads", total / loads, "x", 2.5)
+    value("load_envelope sampling alone, 10^7 states", sampling, "s")
     print(f"10^7 batched joint_loads         {loads:8.2f} s     ({calls} calls of {BATCH})")
     print(f"converging envelope, 10^7        {total:8.2f} s     / joint_loads      {total / loads:5.2f}x"
           + verdict(total / loads, 2.5) + f"  ({env.samples} states, {env.starts} local searches, largest gap "
@@ -94,7 +104,9 @@ def dask_scaling(robot):
                 client.gather(client.map(abs, range(count), pure=False))
                 overhead = (time.perf_counter() - start) / count
         print(f"Dask, {workers} process worker(s)    {rates[workers] / 1e6:8.2f} M samples/s ({samples} samples)")
-    ratio = rates[2] / rates[1]
+    ratio = value("load_envelope on 2 Dask process workers / 1 worker (throughput)", rates[2] / rates[1], "x", 1.6,
+                  at_least=True)
+    value("Dask per-task overhead (a no-op task)", overhead, "s")
     print(f"Dask, 2 workers / 1 worker      {ratio:8.2f}x" + verdict(ratio, 1.6, above=True))
     chunk_seconds = BATCH / rates[1]
     print(f"Dask per-task overhead          {overhead * 1e3:8.2f} ms per task (a no-op, {count} tasks; a chunk of "
@@ -107,6 +119,7 @@ def main():
     per_sample(robot)
     ten_million(robot)
     dask_scaling(robot)
+    write_results("design", FIGURES)
 
 
 if __name__ == "__main__":

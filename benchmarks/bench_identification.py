@@ -19,7 +19,8 @@ import pinocchio as pin
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "tests", "identification"))
 
 import payload_cases as cases
-from common import per_call, row, ur5_path
+from common import FIGURES, per_call, row, ur5_path, value
+from results import write_results
 
 import nedyn
 from nedyn.identification import experiment
@@ -38,6 +39,10 @@ def accuracy(robot):
             est = nedyn.identify_payload(**build(robot, seed=seed))
             mass, com, inertia = cases.errors(est)
             ok = mass <= limits[0] and com <= limits[1] and inertia <= limits[2]
+            value(f"{name} seed {seed}: mass error", 100 * mass, "%", 100 * limits[0])
+            value(f"{name} seed {seed}: centre of mass error", 1e3 * com, "mm", 1e3 * limits[1])
+            value(f"{name} seed {seed}: inertia error (of the largest principal moment)", 100 * inertia, "%",
+                  100 * limits[2])
             print(f"{name:<10} seed {seed}: mass {100 * mass:6.3f} % (<= {100 * limits[0]:.1f})   "
                   f"com {1e3 * com:6.3f} mm (<= {1e3 * limits[1]:.1f})   inertia {100 * inertia:6.2f} % "
                   f"(<= {100 * limits[2]:.0f})   cond {est.condition:6.2f}  {verdict(ok)}")
@@ -51,6 +56,7 @@ def planar():
     est = nedyn.identify_payload(robot, t, q, tau, qd=qd, qdd=qdd)
     err = max(abs(est.mass - mass), *np.abs(est.com[:2] - com[:2]), abs(est.inertia[2, 2] - inertia[2, 2]))
     ok = est.identifiable == ("mass", "com_x", "com_y", "izz") and err <= 1e-6
+    value(f"planar 2R ({', '.join(est.identifiable)} identifiable): worst error", err, "", 1e-6)
     print(f"planar 2R : identifiable {', '.join(est.identifiable)}; worst error {err:.2e} (<= 1e-6)  {verdict(ok)}")
 
 
@@ -61,11 +67,14 @@ def timing(robot):
     for label, extra in (("qd, qdd given", dict(qd=data["qd"][keep], qdd=data["qdd"][keep])),
                          ("positions only", {})):
         nedyn.identify_payload(**args, **extra)
-        best = min(_seconds(lambda extra=extra: nedyn.identify_payload(**args, **extra)) for _ in range(5))
+        best = value(f"identify_payload, 5,000 samples, {label}",
+                     min(_seconds(lambda extra=extra: nedyn.identify_payload(**args, **extra)) for _ in range(5)),
+                     "s", 2.0)
         print(f"identify_payload, 5,000 samples, {label:<15}: {best:.3f} s (<= 2 s)  {verdict(best <= 2.0)}")
     start = time.perf_counter()
     nedyn.excitation_trajectory(robot, 10.0, seed=0)
-    print(f"excitation_trajectory (UR5, 10 s, 5 harmonics, 40 iterations): {time.perf_counter() - start:.2f} s")
+    seconds = value("excitation_trajectory (UR5, 10 s, 5 harmonics, 40 iterations)", time.perf_counter() - start, "s")
+    print(f"excitation_trajectory (UR5, 10 s, 5 harmonics, 40 iterations): {seconds:.2f} s")
 
 
 def _seconds(fn):
@@ -99,6 +108,7 @@ def main():
     planar()
     timing(robot)
     regressor_speed(robot)
+    write_results("identification", FIGURES)
 
 
 if __name__ == "__main__":

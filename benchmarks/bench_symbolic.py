@@ -25,7 +25,8 @@ from nedyn.symbolic import derive
 from nedyn.symbolic.codegen import operation_count
 
 sys.path.insert(0, os.path.dirname(__file__))
-from common import per_call, row, ur5_path
+from common import FIGURES, per_call, row, ur5_path, value
+from results import write_results
 
 PUMA = os.path.join(os.path.dirname(__file__), "..", "examples", "puma560.toml")
 RUNS = 5
@@ -60,12 +61,15 @@ def verdict(value, target):
 
 def main():
     first, median, _ = cold(two_link)
+    value("two-link arm, Newton-Euler + Lagrange-Euler + decomposition + equals (median, cold)", median, "s", 0.5)
     print(f"two-link arm, NE + LE + decomposition + equals: first {first:.3f} s, median {median:.3f} s "
           f"(target <= 0.5 s: {verdict(median, 0.5)}); Robotics Toolbox 3.7 s -> {3.7 / median:.1f}x faster")
     first, median, eom = cold(puma_torques)
     start = time.perf_counter()
     ops = operation_count(eom)
     t_cse = time.perf_counter() - start
+    value("Puma 560, Newton-Euler torques (median, cold)", median, "s", 5.0)
+    value("Puma 560, operations after CSE", ops, "", 1000)
     print(f"Puma 560, Newton-Euler torques: first {first:.3f} s, median {median:.3f} s "
           f"(target <= 5 s: {verdict(median, 5)}); CSE {t_cse:.3f} s")
     print(f"Puma 560, operations after CSE: {ops} (target <= 1000: {verdict(ops, 1000)}); "
@@ -76,7 +80,7 @@ def main():
     start = time.perf_counter()
     ur5 = derive(robot)
     f = ur5.to_function()
-    t_build = time.perf_counter() - start
+    t_build = value("UR5: derive + compile", time.perf_counter() - start, "s")
     model = pin.buildModelFromUrdf(ur5_path())
     data = model.createData()
     q, qd, qdd = np.random.default_rng(0).uniform(-1, 1, (3, robot.n))
@@ -88,6 +92,7 @@ def main():
     row("generated function, one call (UR5)", per_call(lambda: f(q, qd, qdd), number=20000), ref)
     row("nedyn.inverse_dynamics, one call (UR5)", per_call(lambda: nedyn.inverse_dynamics(robot, q, qd, qdd),
                                                            number=20000), ref)
+    write_results("symbolic", FIGURES)
 
 
 if __name__ == "__main__":

@@ -19,6 +19,8 @@ import sys
 import tempfile
 
 import numpy as np
+from common import FIGURES, value
+from results import write_results
 
 CHILD = r"""
 import json, resource, sys, time
@@ -74,6 +76,9 @@ def main(argv=None):
         seconds, peak, before, shape = measure(path, "exact" if args.exact else "fast")
     reader = "row-by-row reader" if args.exact else "read_table"
     time_ok = "ok" if seconds <= 3.0 * args.rows / 1e6 else "MISSED"
+    value(f"{reader}, {shape[0]:,} rows x {shape[1]} columns: time", seconds, "s", 3.0 * args.rows / 1e6)
+    value(f"{reader}: peak memory / the file's size", peak / size, "x", 3.0)
+    write_results("tables", FIGURES)
     memory_ok = "ok" if peak <= 3 * size else "MISSED"
     print(f"{reader}: {shape[0]:,} rows x {shape[1]} columns, file {size / 1e6:.1f} MB")
     print(f"  time         {seconds:6.2f} s    target <= 3 s per 10^6 rows: {time_ok}")

@@ -1,4 +1,5 @@
-"""Shared helpers for the benchmark scripts: robot paths, a robust timer, and the printed rows."""
+"""Shared helpers for the benchmark scripts: robot paths, a robust timer, and the printed rows, each also
+recorded in ``FIGURES`` for ``results.write_results`` (the README's tables are rendered from those files)."""
 
 import os
 import statistics
@@ -6,6 +7,9 @@ import sys
 import timeit
 
 import numpy as np
+
+# every row printed, by its label, in the form results.py documents
+FIGURES = {}
 
 
 def robots_dir():
@@ -34,8 +38,23 @@ def spread(fn, number, repeat=7):
     return statistics.median(times), min(times), max(times)
 
 
+def record(label, **figure):
+    """Keep ``figure`` under ``label`` for the results file (a label met twice is a bug in the script)."""
+    label = label.strip()
+    if label in FIGURES:
+        raise ValueError(f"two figures named {label!r}")
+    FIGURES[label] = figure
+
+
+def value(label, amount, unit, target=None, at_least=False):
+    """Record one measured value (seconds when ``unit`` is "s") beside its target; return it."""
+    record(label, value=float(amount), unit=unit, target=target, at_least=at_least)
+    return amount
+
+
 def row(name, ours, theirs, target=None):
     ratio = ours / theirs
+    record(name, nedyn=ours, other=theirs, ratio=ratio, range=None, target=target)
     verdict = "" if target is None else ("  ok" if ratio <= target else f"  MISSED (target <= {target}x)")
     print(f"{name:<46} nedyn {ours * 1e6:10.3f} us   other {theirs * 1e6:10.3f} us   ratio {ratio:6.3f}x{verdict}")
     return ratio
@@ -46,6 +65,7 @@ def ratio_row(name, ours, theirs, target=None, unit=1e6, suffix="us"):
     (ours/theirs of the fastest and slowest runs)."""
     ratio = ours[0] / theirs[0]
     low, high = ours[1] / theirs[2], ours[2] / theirs[1]
+    record(name, nedyn=ours[0], other=theirs[0], ratio=ratio, range=[low, high], target=target)
     verdict = "" if target is None else ("  ok" if ratio <= target else f"  MISSED (target <= {target}x)")
     print(f"{name:<52} nedyn {ours[0] * unit:9.3f} {suffix}   other {theirs[0] * unit:9.3f} {suffix}   "
           f"ratio {ratio:6.3f}x  ({low:.2f}-{high:.2f}){verdict}")
