@@ -73,10 +73,10 @@ def test_every_declared_package_has_a_lower_bound() -> None:
 @pytest.mark.parametrize("pin, expected", [
     ("numpy==2.4.6", None),
     ("numpy==1.0.0", "outside the declared bounds"),
-    ("numba==0.69.0", "outside the declared bounds"),
+    ("numba==0.58.0", "outside the declared bounds"),
 ])
 def test_a_pin_outside_the_bounds_is_found(pin: str, expected: str | None) -> None:
-    # the check above on planted pins: one below numpy's lower bound, one at numba's excluded cap
+    # the check above on planted pins: one below numpy's lower bound, one below numba's
     pins = _pins(CONSTRAINTS.read_text(encoding="utf-8"))
     pins.update(_pins(pin))
     declared = [(w, r) for w, r in _declared() if canonicalize_name(r.name) == canonicalize_name(pin.split("==")[0])]

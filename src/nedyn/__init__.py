@@ -36,6 +36,7 @@ _EXPORTS = {
     ".dynamics.terms": ("coriolis_matrix", "gravity_torques", "jacobian", "kinetic_energy", "mass_matrix",
                         "nonlinear_effects", "potential_energy"),
     ".dynamics.forward": ("forward_dynamics",),
+    ".dynamics.prepared": ("Prepared", "prepare"),
     ".dynamics.derivatives": ("ForwardDynamicsDerivatives", "InverseDynamicsDerivatives", "JointLoadsDerivatives",
                               "forward_dynamics_derivatives", "inverse_dynamics_derivatives",
                               "joint_loads_derivatives"),

@@ -5,8 +5,8 @@ A :class:`Kernel` is built from the :class:`nedyn.kernels.spec.KernelSpec` that 
 declares beside its entry points, and every numeric wrapper calls one:
 
 1. plain float64 ``(n,)`` vectors go straight to the lean entry (:mod:`nedyn.kernels.lean`: the
-   dispatcher checks the types) through :attr:`Kernel.fast`, a function generated from the spec
-   for exactly its arguments (a hand-written generic one costs a tenth of a single call);
+   dispatcher checks the types) through :attr:`Kernel.fast`, the hand-written function for the
+   kernel's number of states (:func:`_single_path`);
 2. other single samples (lists, float32, strided arrays, ``(1, n)``) are converted once and
    sent there too (:meth:`Kernel.converted`);
 3. anything else is checked, broadcast (``(..., n)`` leading shapes) and run in chunks by the
@@ -52,6 +52,7 @@ if TYPE_CHECKING:
     from nedyn.model.compiled import CompiledModel
 
 _SLOTS = itertools.count()      # one number per Kernel: its key in a specialised robot's ``calls``
+_FLAG_EXAMPLES = {"boolean": False, "int64": 0}     # a value of each flag type, to check the shapes once
 
 
 def fail(status: int, names: Sequence[str], flat: Sequence[np.ndarray], sample: int, batch: tuple[int, ...],
@@ -81,7 +82,7 @@ class Kernel:
     fast : callable
         ``fast(robot, *states, *flags)``: the outputs, by the lean entry when the states are plain
         float64 vectors, else by :meth:`converted`; for a specialised robot, by the generated
-        kernel's own fast path.  Generated from the spec (see below).
+        kernel's own fast path (:func:`_single_path`).
     generic : callable
         The same without the specialised robot's lookup (``fast`` of a generated kernel is this).
     joint_axes : tuple of tuple of int
@@ -101,27 +102,32 @@ class Kernel:
         self.slot = next(_SLOTS)
         flag_types = tuple(kind for _, kind in spec.flags)
         self.single = Lean(spec.single, spec.ranks, flag_types) if spec.single is not None else None
-        self._shape_function = _shape_function(spec)
-        self._allocate = _allocator(spec)       # (n, *flags) -> [the output arrays of one sample]
         self._shapes: dict[tuple[int, tuple[Any, ...]], tuple[tuple[int, ...], ...]] = {}   # (n, flags) -> shapes
-        self.generic: Callable[..., Any] = _fast_path(self, False)
-        self.fast: Callable[..., Any] = _fast_path(self, True) if dispatch else self.generic
+        self.shapes(1, tuple(_FLAG_EXAMPLES[kind] for kind in flag_types))      # a bad declaration fails here
+        self.generic: Callable[..., Any] = _single_path(self, False)
+        self.fast: Callable[..., Any] = _single_path(self, True) if dispatch else self.generic
 
-    def specialised(self, kernels: GeneratedKernels) -> Callable[..., Any]:
-        """The fast path of the generated kernel that replaces this one in ``kernels`` (made on first use
-        and kept there), or :attr:`generic` when none does."""
-        call = kernels.calls.get(self.slot)
-        if call is None:
+    def specialised(self, kernels: GeneratedKernels) -> Kernel:
+        """The kernel that replaces this one in ``kernels`` (built from the generated spec on first use and
+        kept in ``kernels.calls``), or this one when none does."""
+        kernel = kernels.calls.get(self.slot)
+        if kernel is None:
             spec = kernels.spec_for(self.spec)
-            call = kernels.calls[self.slot] = self.generic if spec is None else Kernel(spec, dispatch=False).fast
-        return call
+            kernel = kernels.calls[self.slot] = self if spec is None else Kernel(spec, dispatch=False)
+        return kernel
+
+    def for_robot(self, robot: Robot) -> Kernel:
+        """The kernel that runs for ``robot``: a specialised robot's generated one, or this one."""
+        own = check_robot(robot).generated
+        return self if own is None else self.specialised(own)
 
     def shapes(self, n: int, flags: tuple[Any, ...] = ()) -> tuple[tuple[int, ...], ...]:
         """The per-sample output shapes for ``n`` joints and these flag values."""
         key = (n, flags)
         shapes = self._shapes.get(key)
         if shapes is None:
-            shapes = self._shapes[key] = self._shape_function(n, *flags)
+            shapes = self._shapes[key] = tuple(tuple(_dimension(d, n, flags) for d in shape)
+                                               for shape in self.spec.outputs)
         return shapes
 
     def converted(self, robot: Robot, states: Sequence[ArrayLike], flags: Sequence[Any] = ()) -> Any:
@@ -135,7 +141,7 @@ class Kernel:
             # strict=False: a strict zip costs 0.3 us here, and the wrappers pass exactly the spec's states
             vectors = single_vectors(zip(states, self.spec.states, strict=False), n)
             if vectors is not None:
-                outs = self._allocate(n, *flags)
+                outs = [np.empty(shape) for shape in self.shapes(n, tuple(flags))]
                 if self.single.call(model, *vectors[0], *outs, *flags) == OK:
                     if vectors[1]:
                         outs = [out.reshape((1,) + out.shape) for out in outs]
@@ -195,74 +201,82 @@ def compiled_model(robot: Robot) -> CompiledModel:
     return check_robot(robot).compiled
 
 
-def _shape_text(shape: Sequence[int | str]) -> str:
-    """A per-sample shape as Python source: ``("n", 6)`` -> ``"(n, 6,)"``."""
-    return "(" + "".join(f"{d}, " for d in shape) + ")"
+def _dimension(entry: int | str | Callable[..., int], n: int, flags: tuple[Any, ...]) -> int:
+    """One entry of a spec's output shape (:attr:`KernelSpec.outputs`) for ``n`` joints and these flag values."""
+    if isinstance(entry, str):
+        if entry != "n":
+            raise ValueError(f"a kernel's output dimension is an int, 'n' or a function, got {entry!r}")
+        return n
+    return entry(n, *flags) if callable(entry) else entry
 
 
-def _shape_function(spec: KernelSpec) -> Callable[..., tuple[tuple[int, ...], ...]]:
-    """``shapes(n, *flags)`` -> the per-sample output shapes, from the spec's expressions."""
-    source = f"lambda {', '.join(('n',) + spec.flag_names)}: ({''.join(_shape_text(s) + ', ' for s in spec.outputs)})"
-    return eval(source, {})       # the spec's own expressions, written in nedyn's source, never user text
+def _single_path(kernel: Kernel, dispatch: bool) -> Callable[..., Any]:
+    """The single-call fast path of ``kernel``, one hand-written function per number of states
+    (``dispatch``: first hand a specialised robot to its generated kernel's own fast path).
 
-
-def _allocator(spec: KernelSpec) -> Callable[..., list[np.ndarray]]:
-    """``allocate(n, *flags)`` -> new arrays for one sample's outputs, from the spec's shape expressions."""
-    arrays = "".join(f"empty({_shape_text(s)}), " for s in spec.outputs)
-    source = f"lambda {', '.join(('n', *spec.flag_names))}: [{arrays}]"
-    return eval(source, {"empty": np.empty})       # nedyn's own expressions, never user text
-
-
-_FAST = """
-def fast(robot, {args}):{dispatch}
-    if {plain}:
-        try:
-            model = robot.compiled.lean         # None with mimic joints: len() fails over
-            n = len(model) - 1
-            {allocate}
-            if lean.call(model, {call}) == 0:
-                return {outs}
-        except (TypeError, AttributeError):     # not plain float64 vectors of the right length, or no Robot
-            pass
-    return converted(robot, ({states}), ({flags}))
-"""
-
-
-_DISPATCH = """
-    try:
-        own = robot.generated
-    except AttributeError:                  # no Robot: converted names the argument
-        own = None
-    if own is not None:
-        call = own.calls.get({slot})
-        return (specialised(own) if call is None else call)(robot, {args})"""
-
-
-def _fast_path(kernel: Kernel, dispatch: bool) -> Callable[..., Any]:
-    """The single-call fast path of one kernel, generated for exactly its arguments (``dispatch``: with
-    the lookup of a specialised robot's generated kernel first).
-
-    Written out per kernel (not a loop over ``*states``) because star arguments and a loop cost
-    about 0.1 us of a 1.4 us call; the source is built from the spec alone (names and shape
-    expressions written in nedyn's kernels), never from user input."""
-    spec = kernel.spec
-    if kernel.single is None:
-        count = len(spec.states)
+    Each takes ``(robot, *states, *flags)``.  The states are named rather than looped over
+    (``*states``) because star arguments and a loop cost about 0.1 us of a 1.4 us call.  Exact
+    float64 1-D ndarrays go to the lean entry (an ndarray subclass such as a masked array, whose mask
+    numba would drop, takes the converted path); the dtype and rank are checked here because a call
+    that the dispatcher refuses costs it ~80 us (a strided or read-only vector still takes that
+    once before the conversion)."""
+    lean, converted, shapes, slot = kernel.single, kernel.converted, kernel.shapes, kernel.slot
+    if lean is None:
+        count = len(kernel.spec.states)
 
         def batched(robot: Robot, *args: Any) -> Any:
-            if dispatch and getattr(robot, "generated", None) is not None:
-                return kernel.specialised(robot.generated)(robot, *args)
+            own = getattr(robot, "generated", None) if dispatch else None
+            if own is not None:
+                return kernel.specialised(own).generic(robot, *args)
             return kernel.call(robot, args[:count], args[count:])
         return batched
-    outs = [f"out{k}" for k in range(len(spec.outputs))]
-    states, flags = list(spec.states), list(spec.flag_names)
-    source = _FAST.format(
-        dispatch=_DISPATCH.format(slot=kernel.slot, args=", ".join(states + flags)) if dispatch else "",
-        args=", ".join(states + flags), plain=" is ".join(f"type({s})" for s in states) + " is ndarray",
-        allocate="; ".join(f"{o} = empty({_shape_text(shape)})" for o, shape in zip(outs, spec.outputs, strict=True)),
-        call=", ".join(states + outs + flags), outs=outs[0] if len(outs) == 1 else ", ".join(outs),
-        states="".join(f"{s}, " for s in states), flags="".join(f"{f}, " for f in flags))
-    scope: dict[str, Any] = {"ndarray": np.ndarray, "empty": np.empty, "lean": kernel.single,
-                             "converted": kernel.converted, "specialised": kernel.specialised}
-    exec(compile(source, f"<nedyn fast path of {spec.block.__name__}>", "exec"), scope)
-    return scope["fast"]
+    one = len(kernel.spec.outputs) == 1
+
+    def run(robot: Robot, states: tuple[np.ndarray, ...], flags: tuple[Any, ...]) -> Any:
+        """The outputs by the lean entry, or None when it does not take these arguments."""
+        try:
+            model: Any = robot.compiled.lean        # None with mimic joints: len() fails over
+            outs = tuple(map(_empty, shapes(len(model) - 1, flags)))
+            if lean.call(model, *states, *outs, *flags) == OK:
+                return outs[0] if one else outs
+        except (TypeError, AttributeError):    # not C-contiguous writable vectors, or no Robot
+            pass
+        return None
+
+    def fast1(robot: Robot, q: Any, *flags: Any) -> Any:
+        own = getattr(robot, "generated", None) if dispatch else None
+        if own is not None:
+            return (own.calls.get(slot) or kernel.specialised(own)).generic(robot, q, *flags)
+        if type(q) is _NDARRAY and q.dtype is _F64 and q.ndim == 1:
+            outs = run(robot, (q,), flags)
+            if outs is not None:
+                return outs
+        return converted(robot, (q,), flags)
+
+    def fast2(robot: Robot, q: Any, qd: Any, *flags: Any) -> Any:
+        own = getattr(robot, "generated", None) if dispatch else None
+        if own is not None:
+            return (own.calls.get(slot) or kernel.specialised(own)).generic(robot, q, qd, *flags)
+        if type(q) is type(qd) is _NDARRAY and q.dtype is qd.dtype is _F64 and q.ndim == qd.ndim == 1:
+            outs = run(robot, (q, qd), flags)
+            if outs is not None:
+                return outs
+        return converted(robot, (q, qd), flags)
+
+    def fast3(robot: Robot, q: Any, qd: Any, qdd: Any, *flags: Any) -> Any:
+        own = getattr(robot, "generated", None) if dispatch else None
+        if own is not None:
+            return (own.calls.get(slot) or kernel.specialised(own)).generic(robot, q, qd, qdd, *flags)
+        if (type(q) is type(qd) is type(qdd) is _NDARRAY and q.dtype is qd.dtype is qdd.dtype is _F64
+                and q.ndim == qd.ndim == qdd.ndim == 1):
+            outs = run(robot, (q, qd, qdd), flags)
+            if outs is not None:
+                return outs
+        return converted(robot, (q, qd, qdd), flags)
+
+    return (fast1, fast2, fast3)[len(kernel.spec.states) - 1]
+
+
+_NDARRAY = np.ndarray
+_F64 = np.dtype(np.float64)
+_empty = np.empty

@@ -167,18 +167,12 @@ class JointLoadsDerivatives(WrenchHalves):
         return self.dtau[..., 2, :, :]
 
 
-def _record(cls, first, out, _new=object.__new__):
-    """``cls(first, out[0], out[1], out[2])`` for the hot path (``out`` (..., 3, n, n)): the frozen dataclass's
-    ``__init__`` sets each field by ``object.__setattr__``; this fills the new instance's dict directly
-    (fields in the class's order).  A single state indexes plainly, twice as fast as views with ``...``."""
-    record = _new(cls)
-    names = cls.__dataclass_fields__
+def _record(cls: Any, first: np.ndarray, out: np.ndarray) -> Any:
+    """``cls(first, out[0], out[1], out[2])`` (``out`` (..., 3, n, n)).  A single state indexes plainly,
+    twice as fast as views with ``...``."""
     if out.ndim == 3:
-        record.__dict__.update(zip(names, (first, out[0], out[1], out[2]), strict=True))
-    else:
-        record.__dict__.update(zip(names, (first, out[..., 0, :, :], out[..., 1, :, :], out[..., 2, :, :]),
-                                   strict=True))
-    return record
+        return cls(first, out[0], out[1], out[2])
+    return cls(first, out[..., 0, :, :], out[..., 1, :, :], out[..., 2, :, :])
 
 
 def inverse_dynamics_derivatives(robot: Robot, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike,

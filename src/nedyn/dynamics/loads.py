@@ -96,14 +96,5 @@ def joint_loads(robot: Robot, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, f_ext
         check_axes(axes)
         check_axes(f_ext_axes, "f_ext_axes")
         tau, loads = LOADS_EXT.call(robot, (q, qd, qdd), (world,), f_ext, f_ext_axes == "world")
-    return _record(tau, loads, axes, robot, q)
+    return JointLoads(tau, loads, axes, robot, q)
 
-
-def _record(tau, wrench, axes, robot, q, _new=object.__new__):
-    """``JointLoads(tau, wrench, axes, robot, q)`` for the hot path: the frozen dataclass's ``__init__``
-    sets each field by ``object.__setattr__`` (0.5 us of a 3 us single call); this fills the new
-    instance's dict directly (the fields and their order are those of the class)."""
-    loads = _new(JointLoads)
-    fields = loads.__dict__
-    fields["tau"], fields["wrench"], fields["axes"], fields["robot"], fields["q"] = tau, wrench, axes, robot, q
-    return loads

@@ -6,20 +6,21 @@ and is allowed exactly one signature -- the read-only model, then C-contiguous w
 float64 arrays, then flags -- so the dispatcher's own type check (in C) replaces the Python
 checks.  Anything else (other dtypes, strided or read-only arrays, batches) raises TypeError,
 and the caller converts its arguments (:func:`nedyn.dynamics.inputs.single_vectors`) or takes the
-batch path.  Callers try it only for exact ``numpy.ndarray`` arguments: the dispatcher
-would also accept an ndarray subclass, such as a masked array whose mask would be lost::
+batch path.  numba explains a refused call at length (~80 us), so callers check in Python what
+is cheap to check first -- exact ``numpy.ndarray`` arguments (the dispatcher would also accept an
+ndarray subclass, such as a masked array whose mask would be lost), float64, one dimension::
 
-    if type(q) is type(qd) is type(qdd) is np.ndarray:
+    if type(q) is np.ndarray and q.dtype is F64 and q.ndim == 1:
         try:
             status = TAU.call(model, q, qd, qdd, tau)
         except TypeError:
-            status = None        # not plain float64 vectors
+            status = None        # strided or read-only
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any, NoReturn
+from typing import Any
 
 
 class Lean:
@@ -44,7 +45,17 @@ class Lean:
         self.flags = tuple(flags)
         self.call: Any = self._first_call
 
+    def compiled(self) -> Any:
+        """The dispatcher, its signature compiled (or loaded) now if it is not yet: ``call`` from then on."""
+        if self.call == self._first_call:
+            self._compile()
+        return self.kernel
+
     def _first_call(self, *args: Any) -> Any:
+        self._compile()
+        return self.kernel(*args)
+
+    def _compile(self) -> None:
         import numba
 
         from nedyn.kernels.cache import recovering
@@ -56,18 +67,4 @@ class Lean:
         with compiling():
             recovering(lambda: self.kernel.compile((model,) + arrays + flags))
         self.kernel.disable_compile()
-        # A call that matches no signature makes numba search for new conversions and explain the
-        # mismatch at length (~80 us); here a mismatch only means "take the other path", so both are
-        # replaced by an immediate TypeError (~1 us).  Only this dispatcher's instance attributes change.
-        self.kernel._search_new_conversions = _no_conversions
-        self.kernel._explain_matching_error = _no_match
         self.call = self.kernel
-        return self.kernel(*args)
-
-
-def _no_conversions(*_args: Any, **_kwargs: Any) -> bool:
-    return False
-
-
-def _no_match(*_args: Any, **_kwargs: Any) -> NoReturn:
-    raise TypeError("arguments do not match the lean signature")

@@ -200,7 +200,8 @@ def sensitivity_block(model, q, qd, qdd, sens, dtau, body, world, start, stop):
 
 
 # The specs of the entry points (nedyn.kernels.spec): ten columns per body, two more per joint with friction.
-REGRESSOR = KernelSpec(regressor_single, regressor_block, ("q", "qd", "qdd"), (("n", "(12 if friction else 10) * n"),),
-                       (("friction", "boolean"),), overflow="regressor")
+REGRESSOR = KernelSpec(regressor_single, regressor_block, ("q", "qd", "qdd"),
+                       (("n", lambda n, friction: (12 if friction else 10) * n),), (("friction", "boolean"),),
+                       overflow="regressor")
 PAYLOAD_SENSITIVITY = KernelSpec(sensitivity_single, sensitivity_block, ("q", "qd", "qdd"), (("n", 6, 10), ("n", 10)),
                                  (("body", "int64"), ("world", "boolean")), overflow="payload sensitivity")

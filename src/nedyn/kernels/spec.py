@@ -16,6 +16,7 @@ the per-sample shapes of ``outputs``.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -34,8 +35,9 @@ class KernelSpec:
         Names of the per-joint inputs, in argument order (``("q", "qd", "qdd")``); error
         messages name them.
     outputs : tuple of tuple
-        Per-sample shape of each output; an entry is an int or a Python expression in ``n`` (the
-        number of joints) and the flag names, such as ``"n"`` or ``"(12 if friction else 10) * n"``.
+        Per-sample shape of each output; an entry is an int, ``"n"`` (the number of joints), or a
+        function of ``n`` and the flag values, in the flags' order, that returns an int
+        (``lambda n, friction: (12 if friction else 10) * n``).
     flags : tuple of (str, str)
         Trailing scalar arguments: (name, numba type name), e.g. ``("world", "boolean")``.
     overflow : str
@@ -49,7 +51,7 @@ class KernelSpec:
     single: Any
     block: Any
     states: tuple[str, ...]
-    outputs: tuple[tuple[int | str, ...], ...]
+    outputs: tuple[tuple[int | str | Callable[..., int], ...], ...]
     flags: tuple[tuple[str, str], ...] = ()
     overflow: str = "the result overflowed"
     wrenches: bool = False
