@@ -4,10 +4,12 @@ Run: python benchmarks/bench_prepared.py  (writes benchmarks/results/prepared.js
 Targets (issue 25): specialised <= 0.7x rnea (inverse dynamics), <= 0.8x crba, <= 0.6x aba, <= 0.9x rnea
 (joint loads, tau and every joint wrench); generic inverse dynamics <= 1.0x rnea.  The UR5's URDF
 friction is set to zero so both libraries compute the same thing.  Each ratio is the median over 7
-rounds of the two timings taken back to back (so a loaded machine slows both alike).
+rounds of the two timings taken back to back (so a loaded machine slows both alike), in CPU time
+of the process (time spent waiting for a core left out).
 """
 
 import statistics
+import time
 import timeit
 
 import numpy as np
@@ -29,8 +31,8 @@ def paired(ours, theirs, number=N, rounds=ROUNDS):
     ours(), theirs()
     ratios, mine, other = [], [], []
     for _ in range(rounds):
-        a = timeit.timeit(ours, number=number) / number
-        b = timeit.timeit(theirs, number=number) / number
+        a = timeit.timeit(ours, number=number, timer=time.process_time) / number
+        b = timeit.timeit(theirs, number=number, timer=time.process_time) / number
         ratios.append(a / b)
         mine.append(a)
         other.append(b)

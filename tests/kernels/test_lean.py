@@ -33,18 +33,20 @@ def test_the_fast_path_is_nedyns_source(kernel):
     assert "exec(" not in inspect.getsource(batch) and "eval(" not in inspect.getsource(batch)
 
 
-def test_a_float32_vector_is_checked_before_the_dispatcher(monkeypatch):
-    # a refused call costs numba ~80 us; the fast path's own checks send float32 and 2-D arrays to the
-    # conversion without calling the lean entry
+def test_what_the_entry_point_does_not_check_is_checked_before_it(monkeypatch):
+    # the compiled entry point's unboxing checks only an array's item size: float32, integer, 2-D and
+    # strided states must reach it (or the dispatcher) only after their conversion to float64 vectors
     arm = nedyn.lecture_arm()
     q = np.zeros(2)
-    nedyn.inverse_dynamics(arm, q, q, q)
+    expected = nedyn.inverse_dynamics(arm, q + 1.0, q, q)
     calls = []
-    real = TORQUES.single.call
-    monkeypatch.setattr(TORQUES.single, "call", lambda *args: calls.append(args) or real(*args))
-    expected = nedyn.inverse_dynamics(arm, q, q, q)
+    for way in ("entry", "call"):
+        real = getattr(TORQUES.single, way)
+        monkeypatch.setattr(TORQUES.single, way, lambda *args, real=real: calls.append(args) or real(*args))
+    np.testing.assert_array_equal(nedyn.inverse_dynamics(arm, q + 1.0, q, q), expected)
     assert len(calls) == 1
-    for bad in (q.astype(np.float32), q[None], np.zeros(2, dtype=int)):
+    strided = np.full(4, 1.0)[::2]
+    for bad in ((q + 1.0).astype(np.float32), (q + 1.0)[None], np.ones(2, dtype=int), strided):
         calls.clear()
         np.testing.assert_array_equal(np.reshape(nedyn.inverse_dynamics(arm, bad, q, q), -1), expected)
-        assert all(args[1].dtype == np.float64 and args[1].ndim == 1 for args in calls)
+        assert calls and all(a[1].dtype == np.float64 and a[1].strides == (8,) for a in calls)

@@ -4,9 +4,9 @@ batch through the runner, and errors that name the offending input.
 A :class:`Kernel` is built from the :class:`nedyn.kernels.spec.KernelSpec` that a kernel module
 declares beside its entry points, and every numeric wrapper calls one:
 
-1. plain float64 ``(n,)`` vectors go straight to the lean entry (:mod:`nedyn.kernels.lean`: the
-   dispatcher checks the types) through :attr:`Kernel.fast`, the hand-written function for the
-   kernel's number of states (:func:`_single_path`);
+1. plain float64 ``(n,)`` vectors go straight to the lean entry (:mod:`nedyn.kernels.lean`)
+   through :attr:`Kernel.fast`, the hand-written function for the kernel's number of states
+   (:func:`_single_path`, which checks what the entry relies on);
 2. other single samples (lists, float32, strided arrays, ``(1, n)``) are converted once and
    sent there too (:meth:`Kernel.converted`);
 3. anything else is checked, broadcast (``(..., n)`` leading shapes) and run in chunks by the
@@ -216,10 +216,9 @@ def _single_path(kernel: Kernel, dispatch: bool) -> Callable[..., Any]:
 
     Each takes ``(robot, *states, *flags)``.  The states are named rather than looped over
     (``*states``) because star arguments and a loop cost about 0.1 us of a 1.4 us call.  Exact
-    float64 1-D ndarrays go to the lean entry (an ndarray subclass such as a masked array, whose mask
-    numba would drop, takes the converted path); the dtype and rank are checked here because a call
-    that the dispatcher refuses costs it ~80 us (a strided or read-only vector still takes that
-    once before the conversion)."""
+    contiguous float64 vectors go to the compiled entry itself (:attr:`nedyn.kernels.lean.Lean.entry`,
+    without the dispatcher's resolution of the types); anything else is converted first
+    (:meth:`Kernel.converted`)."""
     lean, converted, shapes, slot = kernel.single, kernel.converted, kernel.shapes, kernel.slot
     if lean is None:
         count = len(kernel.spec.states)
@@ -231,36 +230,45 @@ def _single_path(kernel: Kernel, dispatch: bool) -> Callable[..., Any]:
             return kernel.call(robot, args[:count], args[count:])
         return batched
     one = len(kernel.spec.outputs) == 1
+    known = kernel._shapes
 
-    def run(robot: Robot, states: tuple[np.ndarray, ...], flags: tuple[Any, ...]) -> Any:
-        """The outputs by the lean entry, or None when it does not take these arguments."""
-        try:
-            model: Any = robot.compiled.lean        # None with mimic joints: len() fails over
-            outs = tuple(map(_empty, shapes(len(model) - 1, flags)))
-            if lean.call(model, *states, *outs, *flags) == OK:
-                return outs[0] if one else outs
-        except (TypeError, AttributeError):    # not C-contiguous writable vectors, or no Robot
-            pass
-        return None
+    # In each: exact ndarrays (not a subclass such as a masked array, whose mask numba would drop),
+    # float64, strides (8,) (one dimension, contiguous) go to the compiled entry itself.  numba's
+    # unboxing there checks no more than the item size, so these checks are what make the call safe;
+    # anything else is converted.  A robot with mimic joints or no Robot fails over (TypeError,
+    # AttributeError).
 
     def fast1(robot: Robot, q: Any, *flags: Any) -> Any:
         own = getattr(robot, "generated", None) if dispatch else None
         if own is not None:
             return (own.calls.get(slot) or kernel.specialised(own)).generic(robot, q, *flags)
-        if type(q) is _NDARRAY and q.dtype is _F64 and q.ndim == 1:
-            outs = run(robot, (q,), flags)
-            if outs is not None:
-                return outs
+        if type(q) is _NDARRAY and q.dtype is _F64 and q.strides == _UNIT:
+            try:
+                model: Any = robot.compiled.lean
+                n = len(model) - 1          # TypeError with mimic joints (``compiled.lean`` is None)
+                sizes = known.get((n, flags)) or shapes(n, flags)
+                outs = _empty(sizes[0]) if one else tuple(map(_empty, sizes))
+                if (lean.entry(model, q, outs, *flags) if one else lean.entry(model, q, *outs, *flags)) == OK:
+                    return outs
+            except (TypeError, AttributeError):
+                pass
         return converted(robot, (q,), flags)
 
     def fast2(robot: Robot, q: Any, qd: Any, *flags: Any) -> Any:
         own = getattr(robot, "generated", None) if dispatch else None
         if own is not None:
             return (own.calls.get(slot) or kernel.specialised(own)).generic(robot, q, qd, *flags)
-        if type(q) is type(qd) is _NDARRAY and q.dtype is qd.dtype is _F64 and q.ndim == qd.ndim == 1:
-            outs = run(robot, (q, qd), flags)
-            if outs is not None:
-                return outs
+        if type(q) is type(qd) is _NDARRAY and q.dtype is qd.dtype is _F64 and q.strides == qd.strides == _UNIT:
+            try:
+                model: Any = robot.compiled.lean
+                n = len(model) - 1          # TypeError with mimic joints (``compiled.lean`` is None)
+                sizes = known.get((n, flags)) or shapes(n, flags)
+                outs = _empty(sizes[0]) if one else tuple(map(_empty, sizes))
+                if (lean.entry(model, q, qd, outs, *flags) if one
+                        else lean.entry(model, q, qd, *outs, *flags)) == OK:
+                    return outs
+            except (TypeError, AttributeError):
+                pass
         return converted(robot, (q, qd), flags)
 
     def fast3(robot: Robot, q: Any, qd: Any, qdd: Any, *flags: Any) -> Any:
@@ -268,10 +276,17 @@ def _single_path(kernel: Kernel, dispatch: bool) -> Callable[..., Any]:
         if own is not None:
             return (own.calls.get(slot) or kernel.specialised(own)).generic(robot, q, qd, qdd, *flags)
         if (type(q) is type(qd) is type(qdd) is _NDARRAY and q.dtype is qd.dtype is qdd.dtype is _F64
-                and q.ndim == qd.ndim == qdd.ndim == 1):
-            outs = run(robot, (q, qd, qdd), flags)
-            if outs is not None:
-                return outs
+                and q.strides == qd.strides == qdd.strides == _UNIT):
+            try:
+                model: Any = robot.compiled.lean
+                n = len(model) - 1          # TypeError with mimic joints (``compiled.lean`` is None)
+                sizes = known.get((n, flags)) or shapes(n, flags)
+                outs = _empty(sizes[0]) if one else tuple(map(_empty, sizes))
+                if (lean.entry(model, q, qd, qdd, outs, *flags) if one
+                        else lean.entry(model, q, qd, qdd, *outs, *flags)) == OK:
+                    return outs
+            except (TypeError, AttributeError):
+                pass
         return converted(robot, (q, qd, qdd), flags)
 
     return (fast1, fast2, fast3)[len(kernel.spec.states) - 1]
@@ -279,4 +294,5 @@ def _single_path(kernel: Kernel, dispatch: bool) -> Callable[..., Any]:
 
 _NDARRAY = np.ndarray
 _F64 = np.dtype(np.float64)
+_UNIT = (8,)      # the strides of a contiguous float64 vector
 _empty = np.empty

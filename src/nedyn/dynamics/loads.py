@@ -34,7 +34,7 @@ class WrenchHalves:
         return self.wrench[..., 3:]
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True, eq=False, init=False)
 class JointLoads(WrenchHalves):
     """Joint torques and the reaction wrench at every joint (an immutable record).
 
@@ -63,6 +63,12 @@ class JointLoads(WrenchHalves):
     axes: str
     robot: Robot | None = None
     q: ArrayLike | None = None
+
+    def __init__(self, tau: np.ndarray, wrench: np.ndarray, axes: str, robot: Robot | None = None,
+                 q: ArrayLike | None = None) -> None:
+        # the fields in one update of the instance's dict: the frozen dataclass's own __init__ sets each
+        # by object.__setattr__, 0.5 us of a 3 us single call
+        self.__dict__.update(tau=tau, wrench=wrench, axes=axes, robot=robot, q=q)
 
     def components(self, offset: ArrayLike = 0.0, robot: Robot | None = None,
                    q: ArrayLike | None = None) -> BearingLoads:

@@ -3,18 +3,19 @@
 A single call of a small kernel costs mostly Python overhead: argument checks and numba's
 per-argument dispatch.  A lean entry takes the model as one array (``CompiledModel.array``)
 and is allowed exactly one signature -- the read-only model, then C-contiguous writable
-float64 arrays, then flags -- so the dispatcher's own type check (in C) replaces the Python
-checks.  Anything else (other dtypes, strided or read-only arrays, batches) raises TypeError,
-and the caller converts its arguments (:func:`nedyn.dynamics.inputs.single_vectors`) or takes the
-batch path.  numba explains a refused call at length (~80 us), so callers check in Python what
-is cheap to check first -- exact ``numpy.ndarray`` arguments (the dispatcher would also accept an
-ndarray subclass, such as a masked array whose mask would be lost), float64, one dimension::
+float64 arrays, then flags.  Two ways in:
 
-    if type(q) is np.ndarray and q.dtype is F64 and q.ndim == 1:
-        try:
-            status = TAU.call(model, q, qd, qdd, tau)
-        except TypeError:
-            status = None        # strided or read-only
+``call``, the dispatcher: numba checks the types in C and raises TypeError for anything else
+(other dtypes, strided or read-only arrays, batches); it explains a refused call at length
+(~80 us), so it serves callers that expect the right types (:func:`nedyn.prepare`).
+
+``entry``, the compiled overload's own entry point (``Dispatcher.get_overload``): no type
+resolution, but its unboxing of an array checks no more than the item size, so the caller must
+have checked the rest -- exact ``numpy.ndarray`` (not a subclass such as a masked array, whose
+mask would be lost), float64, strides ``(8,)``::
+
+    if type(q) is np.ndarray and q.dtype is F64 and q.strides == (8,) ...:
+        status = TAU.entry(model, q, qd, qdd, tau)
 """
 
 from __future__ import annotations
@@ -35,8 +36,8 @@ class Lean:
     flags : tuple of str
         numba type names of trailing scalar arguments (``"boolean"``).
 
-    ``call`` is the kernel itself once its signature is compiled (or loaded from the disk
-    cache) on the first call; importing compiles nothing.
+    ``call`` is the dispatcher and ``entry`` its compiled overload once the signature is compiled
+    (or loaded from the disk cache) on the first call of either; importing compiles nothing.
     """
 
     def __init__(self, kernel: Any, ndims: Sequence[int], flags: Sequence[str] = ()) -> None:
@@ -44,6 +45,7 @@ class Lean:
         self.ndims = tuple(ndims)
         self.flags = tuple(flags)
         self.call: Any = self._first_call
+        self.entry: Any = self._first_entry
 
     def compiled(self) -> Any:
         """The dispatcher, its signature compiled (or loaded) now if it is not yet: ``call`` from then on."""
@@ -55,6 +57,10 @@ class Lean:
         self._compile()
         return self.kernel(*args)
 
+    def _first_entry(self, *args: Any) -> Any:
+        self._compile()
+        return self.entry(*args)
+
     def _compile(self) -> None:
         import numba
 
@@ -64,7 +70,9 @@ class Lean:
         model = numba.types.Array(numba.float64, 2, "C", readonly=True)
         arrays = tuple(numba.types.Array(numba.float64, ndim, "C") for ndim in self.ndims)
         flags = tuple(getattr(numba.types, name) for name in self.flags)
+        signature = (model,) + arrays + flags
         with compiling():
-            recovering(lambda: self.kernel.compile((model,) + arrays + flags))
+            recovering(lambda: self.kernel.compile(signature))
         self.kernel.disable_compile()
         self.call = self.kernel
+        self.entry = self.kernel.get_overload(signature)
