@@ -210,6 +210,18 @@ def _dimension(entry: int | str | Callable[..., int], n: int, flags: tuple[Any, 
     return entry(n, *flags) if callable(entry) else entry
 
 
+def _batch_path(kernel: Kernel, dispatch: bool) -> Callable[..., Any]:
+    """The fast path of a kernel without a single-sample entry: every call batched (:meth:`Kernel.call`)."""
+    count = len(kernel.spec.states)
+
+    def batched(robot: Robot, *args: Any) -> Any:
+        own = getattr(robot, "generated", None) if dispatch else None
+        if own is not None:
+            return kernel.specialised(own).generic(robot, *args)
+        return kernel.call(robot, args[:count], args[count:])
+    return batched
+
+
 def _single_path(kernel: Kernel, dispatch: bool) -> Callable[..., Any]:
     """The single-call fast path of ``kernel``, one hand-written function per number of states
     (``dispatch``: first hand a specialised robot to its generated kernel's own fast path).
@@ -221,34 +233,29 @@ def _single_path(kernel: Kernel, dispatch: bool) -> Callable[..., Any]:
     (:meth:`Kernel.converted`)."""
     lean, converted, shapes, slot = kernel.single, kernel.converted, kernel.shapes, kernel.slot
     if lean is None:
-        count = len(kernel.spec.states)
-
-        def batched(robot: Robot, *args: Any) -> Any:
-            own = getattr(robot, "generated", None) if dispatch else None
-            if own is not None:
-                return kernel.specialised(own).generic(robot, *args)
-            return kernel.call(robot, args[:count], args[count:])
-        return batched
+        return _batch_path(kernel, dispatch)
     one = len(kernel.spec.outputs) == 1
     known = kernel._shapes
 
+    # A call with star arguments costs ~0.08 us, so the common case (no flags, one output) has its own.
     # In each: exact ndarrays (not a subclass such as a masked array, whose mask numba would drop),
     # float64, strides (8,) (one dimension, contiguous) go to the compiled entry itself.  numba's
     # unboxing there checks no more than the item size, so these checks are what make the call safe;
-    # anything else is converted.  A robot with mimic joints or no Robot fails over (TypeError,
-    # AttributeError).
+    # anything else is converted.  A robot with mimic joints (``compiled.lean`` is None: len() fails)
+    # or no Robot fails over (TypeError, AttributeError).
 
     def fast1(robot: Robot, q: Any, *flags: Any) -> Any:
         own = getattr(robot, "generated", None) if dispatch else None
         if own is not None:
-            return (own.calls.get(slot) or kernel.specialised(own)).generic(robot, q, *flags)
+            call = (own.calls.get(slot) or kernel.specialised(own)).generic
+            return call(robot, q, *flags) if flags else call(robot, q)
         if type(q) is _NDARRAY and q.dtype is _F64 and q.strides == _UNIT:
             try:
                 model: Any = robot.compiled.lean
-                n = len(model) - 1          # TypeError with mimic joints (``compiled.lean`` is None)
-                sizes = known.get((n, flags)) or shapes(n, flags)
+                sizes = known.get((len(model) - 1, flags)) or shapes(len(model) - 1, flags)
                 outs = _empty(sizes[0]) if one else tuple(map(_empty, sizes))
-                if (lean.entry(model, q, outs, *flags) if one else lean.entry(model, q, *outs, *flags)) == OK:
+                if (lean.entry(model, q, outs) if one and not flags
+                        else lean.entry(model, q, *((outs,) if one else outs), *flags)) == OK:
                     return outs
             except (TypeError, AttributeError):
                 pass
@@ -257,15 +264,15 @@ def _single_path(kernel: Kernel, dispatch: bool) -> Callable[..., Any]:
     def fast2(robot: Robot, q: Any, qd: Any, *flags: Any) -> Any:
         own = getattr(robot, "generated", None) if dispatch else None
         if own is not None:
-            return (own.calls.get(slot) or kernel.specialised(own)).generic(robot, q, qd, *flags)
+            call = (own.calls.get(slot) or kernel.specialised(own)).generic
+            return call(robot, q, qd, *flags) if flags else call(robot, q, qd)
         if type(q) is type(qd) is _NDARRAY and q.dtype is qd.dtype is _F64 and q.strides == qd.strides == _UNIT:
             try:
                 model: Any = robot.compiled.lean
-                n = len(model) - 1          # TypeError with mimic joints (``compiled.lean`` is None)
-                sizes = known.get((n, flags)) or shapes(n, flags)
+                sizes = known.get((len(model) - 1, flags)) or shapes(len(model) - 1, flags)
                 outs = _empty(sizes[0]) if one else tuple(map(_empty, sizes))
-                if (lean.entry(model, q, qd, outs, *flags) if one
-                        else lean.entry(model, q, qd, *outs, *flags)) == OK:
+                if (lean.entry(model, q, qd, outs) if one and not flags
+                        else lean.entry(model, q, qd, *((outs,) if one else outs), *flags)) == OK:
                     return outs
             except (TypeError, AttributeError):
                 pass
@@ -274,16 +281,16 @@ def _single_path(kernel: Kernel, dispatch: bool) -> Callable[..., Any]:
     def fast3(robot: Robot, q: Any, qd: Any, qdd: Any, *flags: Any) -> Any:
         own = getattr(robot, "generated", None) if dispatch else None
         if own is not None:
-            return (own.calls.get(slot) or kernel.specialised(own)).generic(robot, q, qd, qdd, *flags)
+            call = (own.calls.get(slot) or kernel.specialised(own)).generic
+            return call(robot, q, qd, qdd, *flags) if flags else call(robot, q, qd, qdd)
         if (type(q) is type(qd) is type(qdd) is _NDARRAY and q.dtype is qd.dtype is qdd.dtype is _F64
                 and q.strides == qd.strides == qdd.strides == _UNIT):
             try:
                 model: Any = robot.compiled.lean
-                n = len(model) - 1          # TypeError with mimic joints (``compiled.lean`` is None)
-                sizes = known.get((n, flags)) or shapes(n, flags)
+                sizes = known.get((len(model) - 1, flags)) or shapes(len(model) - 1, flags)
                 outs = _empty(sizes[0]) if one else tuple(map(_empty, sizes))
-                if (lean.entry(model, q, qd, qdd, outs, *flags) if one
-                        else lean.entry(model, q, qd, qdd, *outs, *flags)) == OK:
+                if (lean.entry(model, q, qd, qdd, outs) if one and not flags
+                        else lean.entry(model, q, qd, qdd, *((outs,) if one else outs), *flags)) == OK:
                     return outs
             except (TypeError, AttributeError):
                 pass
