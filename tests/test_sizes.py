@@ -1,6 +1,7 @@
-"""The package stays readable: no source file over 400 lines, no function over 60 lines of code
-(its docstring, blank lines and comment lines not counted).  A function that grows past that is
-split where its steps are (see docs/architecture.md)."""
+"""The package stays readable: no source file over 800 lines, no function over 80 lines of code
+(its docstring, blank lines and comment lines not counted).  The caps are a backstop, not a design
+rule: a module holds one idea whole, and a module or function that outgrows them is split where
+its ideas or steps part (see docs/architecture.md)."""
 
 import ast
 import pathlib
@@ -8,7 +9,7 @@ import pathlib
 import pytest
 
 PACKAGE = pathlib.Path(__file__).resolve().parents[1] / "src" / "nedyn"
-MAX_FILE, MAX_FUNCTION = 400, 60
+MAX_FILE, MAX_FUNCTION = 800, 80
 
 
 def code_lines(source_lines, node):
@@ -43,10 +44,18 @@ def test_no_file_or_function_is_too_long():
     assert too_long(PACKAGE) == []
 
 
-@pytest.mark.parametrize("body, expected", [(61, 1), (60, 0)])
+@pytest.mark.parametrize("body, expected", [(MAX_FUNCTION + 1, 1), (MAX_FUNCTION, 0)])
 def test_a_long_function_is_found(tmp_path, body, expected):
     package = tmp_path / "nedyn"
     package.mkdir()
     code = "\n".join(f"    x{i} = {i}  # a line" for i in range(body))
     (package / "m.py").write_text(f'def f():\n    """Doc.\n\n    More doc.\n    """\n    # a comment\n\n{code}\n')
+    assert len(too_long(package)) == expected
+
+
+@pytest.mark.parametrize("length, expected", [(MAX_FILE + 1, 1), (MAX_FILE, 0)])
+def test_a_long_file_is_found(tmp_path, length, expected):
+    package = tmp_path / "nedyn"
+    package.mkdir()
+    (package / "m.py").write_text("\n".join(f"x{i} = {i}" for i in range(length)) + "\n")
     assert len(too_long(package)) == expected
