@@ -226,15 +226,15 @@ def test_a_malformed_scheduler_address_is_named_at_once(tmp_path, capsys, addres
 
 
 def test_more_workers_than_fit_are_refused_naming_the_most_that_do(tmp_path, capsys, monkeypatch):
-    from nedyn.design import scaleout
+    from nedyn.design import envelope_dask
 
     cpus = len(os.sched_getaffinity(0))
     assert main(ENVELOPE + ["--workers", "100000", "--out", str(tmp_path / "e")]) == 2
     one_line_error(capsys, "--workers: 100000 local workers do not fit here: at most ", f"({cpus} CPUs this process")
-    monkeypatch.setattr(scaleout, "available_memory", lambda: 0.45e9)
+    monkeypatch.setattr(envelope_dask, "available_memory", lambda: 0.45e9)
     assert main(ENVELOPE + ["--workers", "2", "--out", str(tmp_path / "e")]) == 2
     one_line_error(capsys, "at most 1 (", "0.45 GB of memory available at about 300 MB a worker)")
-    monkeypatch.setattr(scaleout, "available_memory", lambda: 0.1e9)
+    monkeypatch.setattr(envelope_dask, "available_memory", lambda: 0.1e9)
     assert main(ENVELOPE + ["--workers", "1", "--out", str(tmp_path / "e")]) == 2
     one_line_error(capsys, "--workers: 1 local workers do not fit here: not even one fits")
     assert not (tmp_path / "e").exists()

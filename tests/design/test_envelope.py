@@ -107,7 +107,7 @@ def test_unlimited_prismatic_joint_needs_a_range():
 def test_the_compiled_reduction_equals_the_split_of_every_sample():
     """worst_bearing_loads (reduced in the kernel, in chunks on threads) against the bearing split of each
     sample in numpy, on a tree with prismatic fingers (the Panda) and a count that is not a multiple of 8."""
-    from nedyn.design.chunks import sample_values
+    from nedyn.design.envelope_search import sample_values
 
     panda = nedyn.from_urdf(__import__("conftest").urdf_path("panda"))
     rng = np.random.default_rng(3)
@@ -127,7 +127,7 @@ def test_the_compiled_reduction_equals_the_split_of_every_sample():
 def test_on_a_six_joint_arm_two_seeds_agree_and_more_samples_never_lower_a_worst_value():
     """The UR5 with 5 kg on tool0: each seed's two streams agree within 1 %, so do two seeds, and 10^7 samples
     (which hold the samples and refinement starts of 10^6 with the same seed) find no lower worst value."""
-    from nedyn.design.chunks import QUANTITIES
+    from nedyn.design.envelope_search import QUANTITIES
 
     ur5 = nedyn.from_urdf(__import__("conftest").urdf_path("ur5")).with_payload(5.0, [0, 0, 0.05], frame="tool0")
     small, other = (load_envelope(ur5, samples=10 ** 6, qdd_max=10.0, seed=seed) for seed in (0, 1))

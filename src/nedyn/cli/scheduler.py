@@ -12,7 +12,7 @@ from nedyn.errors import excerpt
 
 def check_workers(workers: int) -> None:
     """--workers: at least 1, and no more than the CPUs and the memory here hold (a LocalCluster of them)."""
-    from nedyn.design.scaleout import largest_local_cluster
+    from nedyn.design.envelope_dask import largest_local_cluster
 
     if workers < 1:
         raise CLIError(f"--workers: expected at least 1, got {workers}")

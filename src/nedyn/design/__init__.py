@@ -11,8 +11,8 @@ Formulas, units and conventions: ``docs/design-loads.md``.
 """
 
 from nedyn.design.check import RatingCheck
-from nedyn.design.chunks import chunk_worst
 from nedyn.design.duty import DutyCycle, duty_cycle
 from nedyn.design.envelope import LoadEnvelope, load_envelope
+from nedyn.design.envelope_search import chunk_worst
 
 __all__ = ["DutyCycle", "LoadEnvelope", "RatingCheck", "chunk_worst", "duty_cycle", "load_envelope"]

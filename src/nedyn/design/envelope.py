@@ -1,10 +1,10 @@
 """The workspace envelope: the worst joint loads over every state in a box of positions, speeds and accelerations.
 
 ``load_envelope`` samples the box quasi-randomly in chunks, in two independent streams
-(:mod:`nedyn.design.chunks`), keeps the K best candidates of every quantity and joint, refines
+(:mod:`nedyn.design.envelope_search`), keeps the K best candidates of every quantity and joint, refines
 every one of them (:mod:`nedyn.design.refine`) and samples more until the two streams' worst
 values agree within ``rtol`` (:mod:`nedyn.design.search`).  With ``client=`` a
-``distributed.Client`` runs the chunks as tasks (:mod:`nedyn.design.scaleout`); the answer is
+``distributed.Client`` runs the chunks as tasks (:mod:`nedyn.design.envelope_dask`); the answer is
 the same as the local run's.
 """
 
@@ -17,8 +17,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from nedyn.design.box import sample_count, sampling_box, with_payloads
-from nedyn.design.chunks import QUANTITIES, STREAMS, EnvelopeTask
 from nedyn.design.duty import with_joint_dynamics
+from nedyn.design.envelope_search import QUANTITIES, STREAMS, EnvelopeTask
 from nedyn.design.tables import as_table, markdown_table, number, write_table_csv
 from nedyn.dynamics.components import joint_offsets
 from nedyn.dynamics.reduction import independent_only

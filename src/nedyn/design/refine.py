@@ -17,12 +17,12 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from nedyn.design.chunks import sample_values
+from nedyn.design.envelope_search import sample_values
 
 if TYPE_CHECKING:
     from numpy.typing import NDArray
 
-    from nedyn.design.chunks import EnvelopeTask
+    from nedyn.design.envelope_search import EnvelopeTask
 
 STEP = 1e-6            # central-difference step, in units of each coordinate's range
 LONGEST_STEP = 0.5     # the longest step in any coordinate, in units of its range

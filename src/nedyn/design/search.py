@@ -1,6 +1,6 @@
 """The worst case that converges: two sample streams, every kept candidate refined, more samples until they agree.
 
-Each of two independent streams of one seed is sampled in chunks (:mod:`nedyn.design.chunks`);
+Each of two independent streams of one seed is sampled in chunks (:mod:`nedyn.design.envelope_search`);
 per stream, quantity and joint the K best candidates over the chunks are kept, and every
 candidate that was among them after some chunk is refined (:mod:`nedyn.design.refine`).  The
 worst value of a stream is the largest of its samples and its climbs; when the two streams'
@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from nedyn.design.chunks import QUANTITIES, STREAMS, EnvelopeTask, Reduction, run_chunk
+from nedyn.design.envelope_search import QUANTITIES, STREAMS, EnvelopeTask, Reduction, run_chunk
 from nedyn.design.refine import climb
 
 if TYPE_CHECKING:
@@ -53,7 +53,7 @@ def _run(task, chunks, reduction, client, step):
             reduction.add(stream, index, run_chunk(task, stream, index, task.chunk_size))
             step()
     else:
-        from nedyn.design.scaleout import run_on_cluster
+        from nedyn.design.envelope_dask import run_on_cluster
 
         run_on_cluster(client, task, chunks, reduction, step)
 

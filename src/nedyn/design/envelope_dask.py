@@ -14,7 +14,7 @@ import itertools
 import os
 import uuid
 
-from nedyn.design.chunks import run_chunk
+from nedyn.design.envelope_search import run_chunk
 
 TASKS_PER_THREAD = 2       # chunks in flight per worker thread: enough to hide the round trip
 WORKER_MEMORY = 300e6      # bytes one local worker process takes (measured: about 300 MB with the kernels loaded)
