@@ -152,7 +152,7 @@ def _q_range(tokens, n):
 
 def _count(text, what):
     """A number of states from the command line: whole, at least 1, at most MAX_SAMPLES."""
-    from nedyn.design.box import sample_count
+    from nedyn.design.envelope import sample_count
 
     try:
         return sample_count(float(text), what)
@@ -176,7 +176,7 @@ def _bounds(args, robot, ratings):
     except ValueError as exc:
         name, _, rest = str(exc).partition(":")
         raise CLIError(f"--{name.replace('_', '-')}:{rest}") from None
-    from nedyn.design.envelope_check import estop_covered
+    from nedyn.design.envelope import estop_covered
 
     estop_covered(robot, qdd, ratings, "--qdd-max")
     return qd, qdd, q_range

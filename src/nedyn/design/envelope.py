@@ -1,11 +1,21 @@
 """The workspace envelope: the worst joint loads over every state in a box of positions, speeds and accelerations.
 
-``load_envelope`` samples the box quasi-randomly in chunks, in two independent streams
-(:mod:`nedyn.design.envelope_search`), keeps the K best candidates of every quantity and joint, refines
-every one of them (:mod:`nedyn.design.refine`) and samples more until the two streams' worst
-values agree within ``rtol`` (:mod:`nedyn.design.search`).  With ``client=`` a
-``distributed.Client`` runs the chunks as tasks (:mod:`nedyn.design.envelope_dask`); the answer is
-the same as the local run's.
+``load_envelope`` checks the box it samples (position range, speed and acceleration bounds:
+every error a ValueError naming the argument and the joint) and the payloads, samples the box
+quasi-randomly in chunks in two independent streams, keeps the K best candidates of every
+quantity and joint, refines every one of them and samples more until the two streams' worst
+values agree within ``rtol`` (:mod:`nedyn.design.envelope_search`).  With ``client=`` a
+``distributed.Client`` runs the chunks as tasks (:mod:`nedyn.design.envelope_dask`); the answer
+is the same as the local run's.
+
+Its record, :class:`LoadEnvelope`, checks the worst values against the ratings a worst case can
+be checked against.  A worst case has no time history, so only the limits for a single state
+apply: the gear's momentary peak torque (the worst torque, and the impact torque when the
+ratings give one), the bearing's static safety (the catalogue's static equivalent load of the
+separate maxima, P0 = F_r,max + 2 M_max / d_p + 0.44 F_a,max) and its allowable tilting moment,
+the brake against the quasi-static worst torque, and the model's effort limit (the worst drive
+torque) and velocity limit (the speed bound sampled).  Lives, averages and speeds need a cycle
+(``nedyn size``).
 """
 
 from __future__ import annotations
@@ -16,12 +26,15 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from nedyn.design.box import sample_count, sampling_box, with_payloads
+from nedyn.design import catalogue, drive
+from nedyn.design.check import assemble
 from nedyn.design.duty import with_joint_dynamics
-from nedyn.design.envelope_search import QUANTITIES, STREAMS, EnvelopeTask
+from nedyn.design.envelope_search import QUANTITIES, STREAMS, EnvelopeTask, search
+from nedyn.design.ratings import CHECKS, DEFAULTS, parse_ratings
 from nedyn.design.tables import as_table, markdown_table, number, write_table_csv
 from nedyn.dynamics.components import joint_offsets
 from nedyn.dynamics.reduction import independent_only
+from nedyn.errors import ModelError
 from nedyn.io import dataframe
 from nedyn.renamed import refuses
 
@@ -41,7 +54,10 @@ CHUNK_SIZE = 2 ** 16     # states per chunk, the same for every sample count (65
 KEEP = 4                 # candidates kept per quantity and joint, in each stream
 RTOL = 0.01              # the two streams' worst values agree within this, relatively
 BUDGET = 4               # samples at most, as a multiple of those asked for
+MAX_SAMPLES = 10 ** 11   # states: most of a day on two cores (2.5 M states/s); more is a typo (1e15 for 1e5)
 STILL_SAMPLES = 2 ** 17  # samples of the quasi-static envelope (positions only) behind a brake check
+ENVELOPE_CHECKS = ("gear.momentary_peak_torque", "bearing.static_rating", "bearing.allowable_tilting_moment",
+                   "brake.holding_torque", "model.effort_limit", "model.velocity_limit")
 UNITS = {"torque": ("N m", "N"), "axial": ("N", "N"), "radial": ("N", "N"), "tilting": ("N m", "N m"),
          "drive_torque": ("N m", "N")}
 
@@ -163,9 +179,6 @@ class LoadEnvelope:
         the gear's momentary peak, the bearing's static safety and allowable tilting moment, the brake
         (against the quasi-static worst torque over the same positions, sampled and refined here), and
         the model's effort and velocity limits."""
-        from nedyn.design.envelope_check import check_envelope, estop_covered
-        from nedyn.design.ratings import parse_ratings
-
         parsed = parse_ratings(self.robot, ratings)
         estop_covered(self.robot, self.qdd_max, parsed)
         holding = None
@@ -307,8 +320,6 @@ def load_envelope(robot: Robot, samples: float = 10 ** 6, qd_max: ArrayLike | No
     width = np.concatenate([q_box[:, 1] - q_box[:, 0], 2 * qd, 2 * qdd])
     task = EnvelopeTask(robot=robot, lower=lower, width=width, offset=offsets, f_ext=f_ext, f_ext_axes=f_ext_axes,
                         seed=seed, chunk_size=chunk_size, keep=keep)
-    from nedyn.design.search import search
-
     step, close = _progress(progress, STREAMS * chunks)
     try:
         outcome = search(task, chunks, budget, rtol, bool(refine), client, step, not _has_joint_dynamics(robot))
@@ -334,6 +345,153 @@ def _result(task, outcome, q_box, qd, qdd, rtol, joint_dynamics):
                         chunk_size=task.chunk_size, keep=task.keep, starts=outcome.starts, rtol=rtol, q_range=q_box,
                         qd_max=qd, qdd_max=qdd, offset=task.offset, joint_dynamics=joint_dynamics, f_ext=task.f_ext,
                         f_ext_axes=task.f_ext_axes)
+
+
+# --- the box sampled: positions, speeds, accelerations, payloads --------------------------------------
+
+def _bound(value, name, n):
+    arr = np.asarray(value, dtype=float)
+    if arr.ndim > 1 or (arr.ndim == 1 and arr.shape[0] != n):
+        raise ValueError(f"{name}: expected one value or {n} values (one per joint), got shape {arr.shape}")
+    arr = np.broadcast_to(arr, (n,)).astype(float)
+    if not np.all(np.isfinite(arr)) or np.any(arr < 0):
+        raise ValueError(f"{name}: must be finite and non-negative, got {np.array2string(arr, precision=4)}")
+    return arr
+
+
+def _positions(robot, q_range):
+    if q_range is not None:
+        box = np.asarray(q_range, dtype=float)
+        if box.shape != (robot.n, 2):
+            raise ValueError(f"q_range: expected shape ({robot.n}, 2) (lower, upper per joint), got {box.shape}")
+        if not np.all(np.isfinite(box)):
+            raise ValueError("q_range: must be finite")
+        lower, upper = box[:, 0].copy(), box[:, 1].copy()
+    else:
+        lower, upper = robot.lower.copy(), robot.upper.copy()
+    for j, body in enumerate(robot.bodies):
+        if not (np.isfinite(lower[j]) and np.isfinite(upper[j])):
+            if body.joint_type == "prismatic":
+                raise ValueError(f"q_range: joint '{body.joint}' is prismatic without position limits; give q_range")
+            lower[j], upper[j] = (-np.pi, np.pi) if not np.isfinite(lower[j]) else (lower[j], lower[j] + 2 * np.pi)
+        if lower[j] >= upper[j]:
+            raise ValueError(f"q_range: joint '{body.joint}': lower {lower[j]:g} >= upper {upper[j]:g} leaves no "
+                             "position to sample")
+        if body.joint_type == "revolute" and upper[j] - lower[j] > 2 * np.pi:
+            middle = (lower[j] + upper[j]) / 2      # the loads repeat every turn: one turn covers them
+            lower[j], upper[j] = middle - np.pi, middle + np.pi
+    return np.stack([lower, upper], axis=1)
+
+
+def sampling_box(robot: Robot, qd_max: ArrayLike | None, qdd_max: ArrayLike | None, q_range: ArrayLike | None
+                 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """(q_range (n, 2), qd_max (n,), qdd_max (n,)) checked; ValueError naming the argument and joint."""
+    if qdd_max is None:
+        raise ValueError("qdd_max: required, the bound on |qdd| (rad/s^2 or m/s^2; one value or one per joint): "
+                         "the worst loads grow with it, and models carry no acceleration limits")
+    qdd = _bound(qdd_max, "qdd_max", robot.n)
+    if qd_max is None:
+        qd = robot.velocity_limit
+        unlimited = [b.joint for b, v in zip(robot.bodies, qd, strict=True) if not np.isfinite(v)]
+        if unlimited:
+            raise ValueError(f"qd_max: joint '{unlimited[0]}' has no velocity limit in the model; give qd_max")
+    else:
+        qd = _bound(qd_max, "qd_max", robot.n)
+    return _positions(robot, q_range), qd, qdd
+
+
+def _one_payload(robot, payload):
+    if isinstance(payload, str):
+        from nedyn.model.specs import parse_payload
+
+        return robot.with_payload(**parse_payload(payload, "payload"))
+    if isinstance(payload, dict):
+        return robot.with_payload(**payload)
+    return robot.with_payload(*payload)
+
+
+def with_payloads(robot: Robot, payload: Any) -> Robot:
+    """``robot`` carrying ``payload``: None, one payload (a spec string, a dict of ``Robot.with_payload``'s
+    arguments, or a (mass, com[, inertia[, frame]]) tuple), or a list of them (each fixed where it says)."""
+    if payload is None:
+        return robot
+    single = isinstance(payload, (str, dict)) or (
+        len(payload) > 0 and isinstance(payload[0], (int, float, np.integer, np.floating)))
+    for one in [payload] if single else payload:
+        robot = _one_payload(robot, one)
+    return robot
+
+
+def sample_count(samples: float, name: str = "samples") -> int:
+    """``samples`` as a whole number from 1 to MAX_SAMPLES; ValueError naming ``name`` otherwise."""
+    value = float(samples) if not isinstance(samples, (int, np.integer)) else samples
+    if isinstance(value, float) and not (np.isfinite(value) and value == int(value)):
+        raise ValueError(f"{name}: expected a whole number, got {samples!r}")
+    if int(value) < 1:
+        raise ValueError(f"{name}: expected at least 1, got {samples!r}")
+    if int(value) > MAX_SAMPLES:
+        raise ValueError(f"{name}: {float(value):.3g} states are more than the {MAX_SAMPLES:.0e} an envelope samples "
+                         "(10^7 take seconds, 10^11 most of a day on two cores)")
+    return int(value)
+
+
+# --- the worst values against the ratings -------------------------------------------------------------
+
+def estop_covered(robot: Any, qdd_max: Any, ratings: dict[int, dict[str, Any]], bound: str = "qdd_max") -> None:
+    """ModelError for an ``estop_deceleration`` beyond the acceleration bound ``qdd_max`` (n,) sampled (or to be
+    sampled): the envelope would not hold the emergency stop's states.  ``bound`` names the bound in the message."""
+    for j, r in ratings.items():
+        a = r.get("gear.estop_deceleration")
+        if a is not None and a > qdd_max[j]:
+            raise ModelError(f"joint '{robot.joint_names[j]}': gear.estop_deceleration {a:g} rad/s^2 is beyond the "
+                             f"envelope's {bound} {qdd_max[j]:g} rad/s^2, so the envelope does not hold the emergency "
+                             f"stop: sample with {bound} >= {a:g} or give gear.estop_torque")
+
+
+def _joint(env, j, r, holding):
+    out = {}
+    if "gear.momentary_peak_torque" in r:
+        worst = max(float(env.peak_torque[j]), r.get("gear.estop_torque", 0.0))
+        out["gear.momentary_peak_torque"] = (worst, r["gear.momentary_peak_torque"])
+    safety = np.nan
+    if "bearing.static_rating" in r:
+        p0 = float(catalogue.static_equivalent_load(env.peak_axial[j], env.peak_radial[j], env.peak_tilting[j],
+                                                    r["bearing.pitch_diameter"]))
+        safety = float(catalogue.static_safety(r["bearing.static_rating"], p0))
+        least = r.get("bearing.min_static_safety", DEFAULTS["bearing.min_static_safety"])
+        out["bearing.static_rating"] = (least * p0, r["bearing.static_rating"])
+    if "bearing.allowable_tilting_moment" in r:
+        out["bearing.allowable_tilting_moment"] = (float(env.peak_tilting[j]), r["bearing.allowable_tilting_moment"])
+    out.update(drive.brake_check(holding, j, r))
+    return out, safety
+
+
+def check_envelope(env: Any, ratings: dict[int, dict[str, Any]], holding: Any = None) -> Any:
+    """The worst values of ``env`` (a :class:`~nedyn.design.envelope.LoadEnvelope`) against validated ``ratings``
+    (:func:`~nedyn.design.ratings.parse_ratings`): a :class:`~nedyn.design.check.RatingCheck` titled "envelope".
+    ``holding`` (n,) is the quasi-static worst torque for the brakes (N m, joint side), needed when a rating
+    names a brake."""
+    robot = env.robot
+    estop_covered(robot, env.qdd_max, ratings)
+    if holding is None and any("brake.holding_torque" in r for r in ratings.values()):
+        raise ValueError("holding: the quasi-static worst torque is needed for brake.holding_torque")
+    found, safety = {}, np.full(robot.n, np.nan)
+    for j in range(robot.n):
+        found[j] = drive.model_checks(robot, j, float(env.peak_drive_torque[j]), float(env.qd_max[j]))
+        if j in ratings:
+            checks, safety[j] = _joint(env, j, ratings[j], 0.0 if holding is None else float(holding[j]))
+            found[j].update(checks)
+    notes = [f"joint {robot.joint_names[j]}: a worst case checks only {', '.join(ENVELOPE_CHECKS)}; not checked: "
+             f"{', '.join(k for k in CHECKS if k not in ENVELOPE_CHECKS and any(x in r for x in CHECKS[k][3]))}"
+             for j, r in ratings.items() if any(k not in ENVELOPE_CHECKS and any(x in r for x in CHECKS[k][3])
+                                               for k in CHECKS)]
+    notes.append("the static safety uses the separate maxima of F_r, M and F_a (the catalogues' rule), which may "
+                 "come from different states")
+    nan = np.full(robot.n, np.nan)
+    return assemble(robot.joint_names, ratings, found, {"gear_life_h": nan, "bearing_life_h": nan.copy(),
+                                                        "static_safety": safety}, notes,
+                    robot_name=robot.name, moving=np.ones(robot.n, dtype=bool),
+                    prismatic=tuple(b.joint_type == "prismatic" for b in robot.bodies), title="envelope")
 
 
 def report_rows(env: LoadEnvelope) -> list[list[str]]:

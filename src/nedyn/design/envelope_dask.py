@@ -14,8 +14,6 @@ import itertools
 import os
 import uuid
 
-from nedyn.design.envelope_search import run_chunk
-
 TASKS_PER_THREAD = 2       # chunks in flight per worker thread: enough to hide the round trip
 WORKER_MEMORY = 300e6      # bytes one local worker process takes (measured: about 300 MB with the kernels loaded)
 
@@ -53,8 +51,11 @@ def largest_local_cluster() -> tuple[int, str]:
     return fit, why
 
 
-def run_on_cluster(client, task, chunks, reduction, step):
-    """Run ``chunks`` [(stream, index)] of ``task`` on ``client``, adding each result to ``reduction``."""
+def run_on_cluster(client, run_chunk, task, chunks, reduction, step):
+    """Run ``chunks`` [(stream, index)] of ``task`` on ``client``, adding each result to ``reduction``.
+
+    ``run_chunk(task, stream, index, count)`` computes one chunk; the search, which imports this module,
+    hands it in, so the two import no circle."""
     from distributed import as_completed
 
     threads = sum(client.nthreads().values()) or 1
