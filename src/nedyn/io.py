@@ -1,4 +1,4 @@
-"""Files out: writes that are whole or absent.
+"""Files out: writes that are whole or absent, and the result records' tables.
 
 Every writer goes through :func:`atomic_write`: the content is written to a temporary file
 in the destination folder and renamed over the target only when complete, so a failure
@@ -6,6 +6,9 @@ never leaves half a file; an existing file is replaced only with ``force=True``.
 regular files or new paths: a character device (``/dev/null``, ``/dev/full``) is written through,
 never replaced by a file (which a rename would do, for root); a FIFO, socket or block device is
 refused.
+
+A result record that is a table (a duty cycle, an envelope, a simulation) says what its columns
+are and takes :class:`Tabular`'s ``table()``, ``to_csv()`` and ``to_dataframe()``.
 """
 
 from __future__ import annotations
@@ -16,10 +19,10 @@ import os
 import stat
 import tempfile
 from collections.abc import Iterable, Mapping, Sequence
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
-from numpy.typing import ArrayLike
+from numpy.typing import ArrayLike, NDArray
 
 from nedyn.errors import OutputExistsError
 
@@ -29,6 +32,8 @@ if TYPE_CHECKING:
 
 # a file name: a string or a path object
 StrPath = str | os.PathLike[str]
+#: a table: column name -> one entry per row (names as str, the others numbers)
+Columns = Mapping[str, Sequence[Any] | NDArray[Any]]
 
 
 def current_umask() -> int:
@@ -132,14 +137,23 @@ def move_into_place(src: StrPath, dst: StrPath) -> None:
         os.replace(src, dst)
 
 
-def csv_text(header: Sequence[str], rows: ArrayLike, fmt: str = "%.10g") -> str:
-    """CSV text of a header and a 2-D array of numbers."""
+def _csv(header: Sequence[str], rows: Iterable[Iterable[Any]], fmt: str) -> str:
     buf = io.StringIO()
     writer = csv.writer(buf, lineterminator="\n")
     writer.writerow(header)
-    for row in np.atleast_2d(rows):
-        writer.writerow([fmt % v for v in row])
+    for row in rows:
+        writer.writerow([v if isinstance(v, str) else fmt % v for v in row])
     return buf.getvalue()
+
+
+def csv_text(header: Sequence[str], rows: ArrayLike, fmt: str = "%.10g") -> str:
+    """CSV text of a header and a 2-D array of numbers."""
+    return _csv(header, np.atleast_2d(rows), fmt)
+
+
+def table_csv_text(columns: Columns, fmt: str = "%.10g") -> str:
+    """CSV text of a table: a header of the column names, one row per entry; numbers with ``fmt``."""
+    return _csv(list(columns), zip(*columns.values(), strict=True), fmt)
 
 
 def write_csv(path: StrPath, header: Sequence[str], rows: ArrayLike, force: bool = False) -> None:
@@ -148,6 +162,11 @@ def write_csv(path: StrPath, header: Sequence[str], rows: ArrayLike, force: bool
     if rows.ndim != 2 or rows.shape[1] != len(header):
         raise ValueError(f"rows: expected shape (samples, {len(header)}), got {rows.shape}")
     atomic_write(path, csv_text(header, rows), force)
+
+
+def write_table_csv(path: StrPath, columns: Columns, force: bool = False) -> None:
+    """Write a table (names and numbers) to ``path`` as CSV, atomically; an existing file only with ``force``."""
+    atomic_write(path, table_csv_text(columns), force)
 
 
 def dataframe(columns: Mapping[str, ArrayLike], what: str, index: tuple[str, ArrayLike] | None = None,
@@ -164,6 +183,34 @@ def dataframe(columns: Mapping[str, ArrayLike], what: str, index: tuple[str, Arr
     if index is not None:
         frame.index = pandas.Index(np.asarray(index[1]), name=index[0])
     return frame
+
+
+class Tabular:
+    """A result record that is a table: it gives :meth:`columns`, and takes ``table()``, ``to_csv()`` and
+    ``to_dataframe()`` from here (written once for every record)."""
+
+    #: the column that indexes :meth:`to_dataframe`'s frame (None: the rows' numbers)
+    frame_index: ClassVar[str | None] = None
+
+    def columns(self) -> Columns:
+        """The table: column name -> one entry per row."""
+        raise NotImplementedError
+
+    def table(self) -> dict[str, NDArray[Any]]:
+        """:meth:`columns` as a dict of numpy arrays, one entry per row (names an array of str), whatever is
+        installed."""
+        return {k: np.asarray(v) for k, v in self.columns().items()}
+
+    def to_dataframe(self) -> pandas.DataFrame:
+        """:meth:`table` as a pandas DataFrame (needs pandas, which nedyn does not install), indexed by
+        :attr:`frame_index` when the record names one."""
+        columns = dict(self.columns())
+        index = None if self.frame_index is None else (self.frame_index, columns.pop(self.frame_index))
+        return dataframe(columns, f"{type(self).__name__}.to_dataframe", index)
+
+    def to_csv(self, path: StrPath, force: bool = False) -> None:
+        """Write :meth:`table` as CSV (whole or not at all; an existing file only with ``force``)."""
+        write_table_csv(path, self.columns(), force)
 
 
 def save_figure(fig: Figure, path: StrPath, force: bool = False, **kwargs: Any) -> None:

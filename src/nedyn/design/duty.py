@@ -14,20 +14,19 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from nedyn.design import catalogue
-from nedyn.design.tables import as_table, markdown_table, number, write_table_csv
+from nedyn.design.tables import markdown_table, number
 from nedyn.dynamics.components import BearingLoads, joint_offsets, local_components
 from nedyn.dynamics.reduction import independent_only
-from nedyn.io import dataframe
+from nedyn.io import Tabular
 
 if TYPE_CHECKING:
     import os
 
-    import pandas
     from numpy.typing import ArrayLike, NDArray
 
     from nedyn.design.check import RatingCheck
-    from nedyn.design.tables import Columns
     from nedyn.dynamics.loads import JointLoads
+    from nedyn.io import Columns
     from nedyn.model.robot import Robot
 
 # (attribute, unit of a revolute joint, unit of a prismatic one, what it is); the table's columns
@@ -52,7 +51,7 @@ COLUMNS = (
 
 
 @dataclass(frozen=True, eq=False)
-class DutyCycle:
+class DutyCycle(Tabular):
     """Per-joint design numbers of one motion; every statistic is an ``(n,)`` array (see ``COLUMNS``).
 
     Attributes
@@ -123,22 +122,11 @@ class DutyCycle:
         return catalogue.sample_durations(self.t)
 
     def columns(self) -> Columns:
-        """The table's columns (see :meth:`table`), the joints' names first."""
+        """One row per joint, ``joint`` (the names) first, the other columns named as the attributes: what
+        ``table()``, ``to_csv()`` and ``to_dataframe()`` give."""
         out: dict[str, Any] = {"joint": self.robot.joint_names}
         out.update((name, getattr(self, name)) for name, *_ in COLUMNS)
         return out
-
-    def table(self) -> dict[str, NDArray[Any]]:
-        """One row per joint, columns named as the attributes: a dict of (n,) numpy arrays (``joint`` the names)."""
-        return as_table(self.columns())
-
-    def to_dataframe(self) -> pandas.DataFrame:
-        """:meth:`table` as a pandas DataFrame (needs pandas, which nedyn does not install)."""
-        return dataframe(self.columns(), "DutyCycle.to_dataframe")
-
-    def to_csv(self, path: str | os.PathLike[str], force: bool = False) -> None:
-        """Write :meth:`table` as CSV (whole or not at all; an existing file only with ``force``)."""
-        write_table_csv(path, self.columns(), force)
 
     def at_offsets(self, offset: ArrayLike) -> DutyCycle:
         """The same motion and loads with the bearing centres at ``offset`` (m, one or one per joint), split anew."""

@@ -31,11 +31,11 @@ from nedyn.design.check import assemble
 from nedyn.design.duty import with_joint_dynamics
 from nedyn.design.envelope_search import QUANTITIES, STREAMS, EnvelopeTask, search
 from nedyn.design.ratings import CHECKS, DEFAULTS, parse_ratings
-from nedyn.design.tables import as_table, markdown_table, number, write_table_csv
+from nedyn.design.tables import markdown_table, number
 from nedyn.dynamics.components import joint_offsets
 from nedyn.dynamics.reduction import independent_only
 from nedyn.errors import ModelError
-from nedyn.io import dataframe
+from nedyn.io import Tabular
 from nedyn.renamed import refuses
 
 if TYPE_CHECKING:
@@ -43,11 +43,10 @@ if TYPE_CHECKING:
     from collections.abc import Callable
 
     import distributed
-    import pandas
     from numpy.typing import ArrayLike, NDArray
 
     from nedyn.design.check import RatingCheck
-    from nedyn.design.tables import Columns
+    from nedyn.io import Columns
     from nedyn.model.robot import Robot
 
 CHUNK_SIZE = 2 ** 16     # states per chunk, the same for every sample count (65,536 6-joint states: about 60 MB)
@@ -63,7 +62,7 @@ UNITS = {"torque": ("N m", "N"), "axial": ("N", "N"), "radial": ("N", "N"), "til
 
 
 @dataclass(frozen=True, eq=False)
-class LoadEnvelope:
+class LoadEnvelope(Tabular):
     """Worst loads over the sampled box, per joint ``(n,)``: ``peak_torque``, ``_axial``, ``_radial``,
     ``_tilting``, ``_drive_torque``.
 
@@ -144,23 +143,12 @@ class LoadEnvelope:
         return x[:n].copy(), x[n:2 * n].copy(), x[2 * n:].copy()
 
     def columns(self) -> Columns:
-        """The table's columns (see :meth:`table`), the joints' names first."""
+        """One row per joint: ``joint`` (the names), ``peak_*`` and ``gap_*``: what ``table()``, ``to_csv()`` and
+        ``to_dataframe()`` give."""
         out: dict[str, Any] = {"joint": self.robot.joint_names}
         out.update((f"peak_{name}", getattr(self, f"peak_{name}")) for name in QUANTITIES)
         out.update((f"gap_{name}", self.gap[name]) for name in QUANTITIES)
         return out
-
-    def table(self) -> dict[str, NDArray[Any]]:
-        """One row per joint: a dict of (n,) numpy arrays, ``joint`` (the names), ``peak_*`` and ``gap_*``."""
-        return as_table(self.columns())
-
-    def to_dataframe(self) -> pandas.DataFrame:
-        """:meth:`table` as a pandas DataFrame (needs pandas, which nedyn does not install)."""
-        return dataframe(self.columns(), "LoadEnvelope.to_dataframe")
-
-    def to_csv(self, path: str | os.PathLike[str], force: bool = False) -> None:
-        """Write :meth:`table` as CSV (whole or not at all; an existing file only with ``force``)."""
-        write_table_csv(path, self.columns(), force)
 
     def worst_states_columns(self) -> Columns:
         """One row per (quantity, joint): the worst value and its state, columns q1.., qd1.., qdd1.."""

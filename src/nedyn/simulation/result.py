@@ -7,12 +7,9 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from nedyn.io import dataframe, write_csv
+from nedyn.io import Tabular
 
 if TYPE_CHECKING:
-    import os
-
-    import pandas
     from numpy.typing import NDArray
 
 
@@ -30,7 +27,7 @@ class LimitEvent:
 
 
 @dataclass(frozen=True)
-class SimulationResult:
+class SimulationResult(Tabular):
     """Time series of a simulated arm.
 
     Attributes
@@ -70,6 +67,8 @@ class SimulationResult:
     failure_time: float | None = None
     limit_events: tuple[LimitEvent, ...] = field(default_factory=tuple)
 
+    frame_index = "t"      # the DataFrame is indexed by time
+
     @property
     def error(self) -> NDArray[np.float64] | None:
         """Tracking error q_ref - q (k, n), or None without a reference."""
@@ -82,26 +81,16 @@ class SimulationResult:
             raise ValueError("this simulation had no reference to track")
         return np.max(np.abs(error), axis=0) if len(self.t) else np.zeros(len(self.joint_names))
 
-    def columns(self) -> tuple[list[str], NDArray[np.float64]]:
-        """Column names and the (k, columns) table: t, q1..qn, qd1.., qdd1.., tau1.., and the reference if any."""
-        n = len(self.joint_names)
+    def columns(self) -> dict[str, NDArray[np.float64]]:
+        """One row per sample: t, q1..qn, qd1.., qdd1.., tau1.., and the reference (q_ref1.., qd_ref1..,
+        qdd_ref1..) if any: what ``table()``, ``to_csv()`` and ``to_dataframe()`` (indexed by ``t``) give."""
         groups = [("q", self.q), ("qd", self.qd), ("qdd", self.qdd), ("tau", self.tau)]
         if self.q_ref is not None and self.qd_ref is not None and self.qdd_ref is not None:
             groups += [("q_ref", self.q_ref), ("qd_ref", self.qd_ref), ("qdd_ref", self.qdd_ref)]
-        header = ["t"] + [f"{name}{i}" for name, _ in groups for i in range(1, n + 1)]
-        table = np.column_stack([self.t] + [values for _, values in groups])
-        return header, table
-
-    def to_csv(self, path: str | os.PathLike[str], force: bool = False) -> None:
-        """Write the table (see :meth:`columns`) to ``path``, whole or not at all; ``force`` to overwrite."""
-        header, table = self.columns()
-        write_csv(path, header, table, force=force)
-
-    def to_dataframe(self) -> pandas.DataFrame:
-        """The table as a pandas DataFrame indexed by ``t`` (needs pandas, which nedyn does not install)."""
-        header, table = self.columns()
-        return dataframe(dict(zip(header[1:], table[:, 1:].T, strict=True)), "SimulationResult.to_dataframe",
-                         index=("t", table[:, 0]), without="to_csv and the arrays work without it")
+        out = {"t": self.t}
+        for name, values in groups:
+            out.update((f"{name}{i + 1}", values[:, i]) for i in range(len(self.joint_names)))
+        return out
 
     def __repr__(self) -> str:
         state = "ok" if self.success else f"FAILED at t={self.failure_time:.4g} s: {self.message}"
