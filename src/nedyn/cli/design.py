@@ -20,7 +20,7 @@ import numpy as np
 from nedyn.cli.common import PAYLOAD_HELP, CLIError, parse_vector, read_motion, robot_from_args
 from nedyn.cli.staging import staged
 from nedyn.errors import DataFileError, excerpt
-from nedyn.io import atomic_write, check_writable, save_figure
+from nedyn.io import atomic_write, check_writable, save_figure, write_table_csv
 
 SIZE_OUTPUTS = ("report.md", "duty.csv", "torque_speed.png", "bearing_loads.png")
 ENVELOPE_OUTPUTS = ("envelope.csv", "envelope.md", "worst_states.csv")
@@ -358,8 +358,6 @@ def run_envelope(args):
         if cluster is not None:
             cluster.close()
     check = env.check(args.ratings) if args.ratings else None
-    from nedyn.design.tables import write_table_csv
-
     text = _envelope_text(env, check, _envelope_inputs(args, robot, env))
     with staged(args.out, args.force) as stage:      # the three files appear together, or none of them
         env.to_csv(os.path.join(stage, "envelope.csv"))
