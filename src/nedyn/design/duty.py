@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from nedyn.design import catalogue
-from nedyn.design.tables import markdown_table, number
+from nedyn.design.report import markdown_table, number
 from nedyn.dynamics.components import BearingLoads, joint_offsets, local_components
 from nedyn.dynamics.reduction import independent_only
 from nedyn.io import Tabular

@@ -31,7 +31,7 @@ from nedyn.design.check import assemble
 from nedyn.design.duty import with_joint_dynamics
 from nedyn.design.envelope_search import QUANTITIES, STREAMS, EnvelopeTask, search
 from nedyn.design.ratings import CHECKS, DEFAULTS, parse_ratings
-from nedyn.design.tables import markdown_table, number
+from nedyn.design.report import markdown_table, number
 from nedyn.dynamics.components import joint_offsets
 from nedyn.dynamics.reduction import independent_only
 from nedyn.errors import ModelError

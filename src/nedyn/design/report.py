@@ -1,4 +1,5 @@
-"""The Markdown a reviewer signs: the verdict and a summary across joints first, then each joint's checks.
+"""The design reports' Markdown: numbers and tables (the duty cycle's, the envelope's, the check's), and the
+report a reviewer signs: the verdict and a summary across joints first, then each joint's checks.
 
 :func:`check_report` is ``RatingCheck.report()``; :func:`sizing_report` puts the inputs (files and
 their sha256, payloads, wrenches, options, nedyn's version), the check and the cycle's numbers
@@ -7,16 +8,34 @@ together, as ``nedyn size`` and ``nedyn envelope --ratings`` write them.
 
 from __future__ import annotations
 
+import math
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from nedyn.design.ratings import CHECKS
-from nedyn.design.tables import markdown_table, number
 
 if TYPE_CHECKING:
     from collections.abc import Sequence
 
+
+def number(value: float | None, digits: int = 4) -> str:
+    """A number for a report: ``digits`` significant figures, 'inf', or an em dash for NaN (not computed)."""
+    if value is None or (isinstance(value, float) and math.isnan(value)):
+        return "—"
+    if math.isinf(value):
+        return "∞" if value > 0 else "−∞"
+    return f"{value:.{digits}g}"
+
+
+def markdown_table(header: Sequence[str], rows: Sequence[Sequence[Any]]) -> str:
+    """A Markdown table from a header and rows of cells (strings, or numbers shown by :func:`number`)."""
+    def cell(v: Any) -> str:
+        return v if isinstance(v, str) else number(float(v))
+
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(cell(v) for v in row) + " |" for row in rows]
+    return "\n".join(lines)
 
 
 def margin(utilisation: float) -> str:
