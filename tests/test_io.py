@@ -4,12 +4,13 @@ never replaced; a FIFO, socket or block device is refused."""
 import os
 import socket
 import stat
+import sys
 
 import pytest
 
 from nedyn.cli import main
 from nedyn.errors import OutputExistsError
-from nedyn.io import atomic_write, check_writable
+from nedyn.io import Tabular, atomic_write, check_writable
 
 
 def _device(tmp_path, name, minor):
@@ -66,3 +67,41 @@ def test_a_staged_set_writes_through_a_device_it_meets(tmp_path):
     assert main(["simulate", "2r", "--q0", "0,0", "--duration", "0.1", "--no-animation", "--out", str(out),
                  "--force"]) == 0
     assert stat.S_ISCHR(os.stat(null).st_mode) and (out / "motion.png").stat().st_size > 0
+
+
+class _Record(Tabular):
+    """A record planted here: names and numbers, of two rows."""
+
+    def columns(self):
+        return {"joint": ["shoulder", "elbow"], "t": [0.0, 0.5], "x": [1.5, 2.0]}
+
+
+class _Timed(_Record):
+    frame_index = "t"
+
+
+def test_a_tabular_record_writes_its_columns_whole_names_as_text_numbers_as_numbers(tmp_path):
+    record = _Record()
+    table = record.table()
+    assert list(table) == ["joint", "t", "x"] and table["joint"].tolist() == ["shoulder", "elbow"]
+    assert table["x"].dtype.kind == "f"
+    path = tmp_path / "r.csv"
+    record.to_csv(path)
+    assert path.read_text() == "joint,t,x\nshoulder,0,1.5\nelbow,0.5,2\n"
+    with pytest.raises(OutputExistsError):
+        record.to_csv(path)
+    record.to_csv(path, force=True)
+
+
+def test_a_tabular_record_without_pandas_names_itself(monkeypatch):
+    monkeypatch.setitem(sys.modules, "pandas", None)          # import pandas now fails
+    with pytest.raises(ModuleNotFoundError, match=r"^_Timed.to_dataframe needs pandas \(pip install pandas\)"):
+        _Timed().to_dataframe()
+
+
+def test_a_tabular_record_indexes_its_frame_by_the_column_it_names():
+    pandas = pytest.importorskip("pandas")
+    plain, timed = _Record().to_dataframe(), _Timed().to_dataframe()
+    assert list(plain) == ["joint", "t", "x"] and plain.index.tolist() == [0, 1]
+    assert list(timed) == ["joint", "x"] and timed.index.name == "t" and timed.index.tolist() == [0.0, 0.5]
+    assert isinstance(timed, pandas.DataFrame)
