@@ -169,22 +169,6 @@ def write_table_csv(path: StrPath, columns: Columns, force: bool = False) -> Non
     atomic_write(path, table_csv_text(columns), force)
 
 
-def dataframe(columns: Mapping[str, ArrayLike], what: str, index: tuple[str, ArrayLike] | None = None,
-              without: str = "table() gives the same columns as a dict of arrays") -> pandas.DataFrame:
-    """A pandas DataFrame of ``columns`` (name -> one value per row), indexed by ``index`` (name, values).
-
-    pandas is optional: without it a ModuleNotFoundError naming ``what``, ``pip install pandas``
-    and what works ``without`` it."""
-    try:
-        import pandas
-    except ImportError:
-        raise ModuleNotFoundError(f"{what} needs pandas (pip install pandas); {without}", name="pandas") from None
-    frame = pandas.DataFrame({k: np.asarray(v) for k, v in columns.items()})
-    if index is not None:
-        frame.index = pandas.Index(np.asarray(index[1]), name=index[0])
-    return frame
-
-
 class Tabular:
     """A result record that is a table: it gives :meth:`columns`, and takes ``table()``, ``to_csv()`` and
     ``to_dataframe()`` from here (written once for every record)."""
@@ -202,11 +186,21 @@ class Tabular:
         return {k: np.asarray(v) for k, v in self.columns().items()}
 
     def to_dataframe(self) -> pandas.DataFrame:
-        """:meth:`table` as a pandas DataFrame (needs pandas, which nedyn does not install), indexed by
-        :attr:`frame_index` when the record names one."""
-        columns = dict(self.columns())
-        index = None if self.frame_index is None else (self.frame_index, columns.pop(self.frame_index))
-        return dataframe(columns, f"{type(self).__name__}.to_dataframe", index)
+        """:meth:`table` as a pandas DataFrame, indexed by :attr:`frame_index` when the record names one.
+
+        pandas is optional (nedyn does not install it): without it a ModuleNotFoundError naming the
+        method, ``pip install pandas`` and ``table()``, which works without it."""
+        try:
+            import pandas
+        except ImportError:
+            raise ModuleNotFoundError(f"{type(self).__name__}.to_dataframe needs pandas (pip install pandas); "
+                                      "table() gives the same columns as a dict of arrays", name="pandas") from None
+        columns = self.table()
+        index = None if self.frame_index is None else columns.pop(self.frame_index)
+        frame = pandas.DataFrame(columns)
+        if index is not None:
+            frame.index = pandas.Index(index, name=self.frame_index)
+        return frame
 
     def to_csv(self, path: StrPath, force: bool = False) -> None:
         """Write :meth:`table` as CSV (whole or not at all; an existing file only with ``force``)."""
