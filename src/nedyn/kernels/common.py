@@ -23,11 +23,19 @@ of compiling a small function.  LLVM inlines these small functions into their ca
 inline functions that large, and a call that passes a dozen arrays costs as much as the
 arithmetic of a body; inlining in the IR costs compile time at every call site, so it is kept
 for the few functions that need it (measured in ``docs/architecture.md``).
+
+Scratch layouts
+---------------
+Each kernel family's scratch array is declared once, as one table of named offsets made by
+:func:`offsets` (``rne.py``: rows of the (rows, n + 1, 3) workspace; ``rne_lanes.py``: rows of the
+(n + 1, rows, LANES) lane workspace; ``passes.py``: rows of the world-frame workspace; ``crba.py``:
+columns of a composite inertia), and the kernels index the scratch by those names only.
 """
 
 import math
 from typing import Any
 
+import numpy as np
 from numba import njit
 
 from nedyn.model.compiled import COLUMNS, PRISMATIC, REVOLUTE, REVOLUTE_X, REVOLUTE_Y, REVOLUTE_Z  # noqa: F401 (shared)
@@ -37,6 +45,27 @@ FASTMATH = frozenset({"contract", "reassoc", "nsz", "arcp", "afn"})
 JIT: dict[str, Any] = dict(cache=True, nogil=True, fastmath=set(FASTMATH), error_model="numpy")
 HELPER: dict[str, Any] = dict(JIT, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 INLINE: dict[str, Any] = dict(HELPER, inline="always")
+
+
+def offsets(*sizes: int | np.int64) -> tuple[np.int64, ...]:
+    """The first row of each entry of a scratch layout whose entries span ``sizes`` rows, in order, and then
+    the total: ``P, R, ROWS = offsets(1, 3)`` gives 0, 1, 4.
+
+    The offsets are numpy integers, not Python ints: numba types a Python int constant passed to a helper
+    as a literal and compiles the helper once per value (nine copies of one accessor, at a second of
+    compile time each), while an ``np.int64`` is a plain int64 (one copy; LLVM still folds the constant
+    into the inlined code).  ``YES``/``NO`` below are the flags' counterpart."""
+    out, at = [], 0
+    for size in sizes:
+        out.append(np.int64(at))
+        at += int(size)
+    return (*out, np.int64(at))
+
+
+# Flags for the helpers, for the same reason as offsets: numpy booleans are plain booleans to numba, so a
+# helper that takes a flag compiles once, not once per literal True/False (its branches cost nothing at run
+# time).
+YES, NO = np.bool_(True), np.bool_(False)
 
 
 def _first(name: str) -> int:

@@ -37,6 +37,7 @@ from nedyn.kernels.common import (
     joint_geometry,
     n_bodies,
     nonfinite,
+    offsets,
     parent_of,
 )
 from nedyn.kernels.rne import (
@@ -56,23 +57,32 @@ from nedyn.kernels.vec3 import load, load_mat, mm, mv, store, store_mat, vadd, v
 
 # A pivot below this fraction of the largest diagonal entry of M is taken as zero.
 PIVOT_RTOL = 1e-12
-# Columns of a composite-inertia row: m, h (3), I_O (9).
-COMPOSITE = 13
+# Columns of a composite-inertia row (nedyn.kernels.common.offsets): m, h = m c, I_O (row-major).
+C_M, C_H, C_IO, COMPOSITE = offsets(1, 3, 9)
+# Columns of a joint-axis row: S = (angular ; linear).
+S_A, S_L, AXIS = offsets(3, 3)
 
 
 @njit(**HELPER)
 def composite_workspace(n):
-    """Scratch of the composite algorithm, one sample: composites (n+1, 13), joint axes S (n+1, 6),
+    """Scratch of the composite algorithm, one sample: composites (n+1, COMPOSITE), joint axes S (n+1, AXIS),
     and zeros (n,) (the zero acceleration of forward dynamics' bias)."""
-    return np.zeros((n + 1, COMPOSITE)), np.zeros((n + 1, 6)), np.zeros(n)
+    return np.zeros((n + 1, COMPOSITE)), np.zeros((n + 1, AXIS)), np.zeros(n)
 
 
 @njit(**HELPER)
 def load_inertia(comp, k):
     """Row k of a composite array as (m, h, I_O) tuples."""
-    return comp[k, 0], (comp[k, 1], comp[k, 2], comp[k, 3]), \
-        ((comp[k, 4], comp[k, 5], comp[k, 6]), (comp[k, 7], comp[k, 8], comp[k, 9]),
-         (comp[k, 10], comp[k, 11], comp[k, 12]))
+    h, io = C_H, C_IO
+    return comp[k, C_M], (comp[k, h], comp[k, h + 1], comp[k, h + 2]), \
+        ((comp[k, io], comp[k, io + 1], comp[k, io + 2]), (comp[k, io + 3], comp[k, io + 4], comp[k, io + 5]),
+         (comp[k, io + 6], comp[k, io + 7], comp[k, io + 8]))
+
+
+@njit(**HELPER)
+def load_axis(axes, k):
+    """Row k of a joint-axis array as (S_a, S_l) tuples."""
+    return (axes[k, S_A], axes[k, S_A + 1], axes[k, S_A + 2]), (axes[k, S_L], axes[k, S_L + 1], axes[k, S_L + 2])
 
 
 @njit(**HELPER)
@@ -80,11 +90,11 @@ def store_world_inertia(comp, k, m, c, inertia, rw, pw):
     """comp[k] = (m, m c_w, I_O): a body's inertia about the world origin, world axes, at pose (rw, pw)
     (:func:`nedyn.kernels.spatial.world_inertia`)."""
     m, h, io = world_inertia(m, c, inertia, rw, pw)
-    comp[k, 0] = m
+    comp[k, C_M] = m
     for r in range(3):
-        comp[k, 1 + r] = h[r]
+        comp[k, C_H + r] = h[r]
         for col in range(3):
-            comp[k, 4 + 3 * r + col] = io[r][col]
+            comp[k, C_IO + 3 * r + col] = io[r][col]
 
 
 @njit(**INLINE)
@@ -100,19 +110,19 @@ def crba_pass(model, rot_w, p_w, comp, axes, mass):
         _, _, u, kind = joint_geometry(model, i)
         sa, sl = world_axis(u, kind == PRISMATIC, rw, pw)
         for r in range(3):
-            axes[k, r], axes[k, 3 + r] = sa[r], sl[r]
+            axes[k, S_A + r], axes[k, S_L + r] = sa[r], sl[r]
     for i in range(n - 1, -1, -1):
         k, kp = i + 1, parent_of(model, i) + 1
         m, h, io = load_inertia(comp, k)
-        sa, sl = (axes[k, 0], axes[k, 1], axes[k, 2]), (axes[k, 3], axes[k, 4], axes[k, 5])
+        sa, sl = load_axis(axes, k)
         fa, fl = inertia_times(m, h, io, sa, sl)      # the subtree's momentum for a unit rate of joint i
         mass[i, i] = vdot(sa, fa) + vdot(sl, fl) + joint_friction(model, i)[2]
         for j in range(i):                            # zeros off the ancestor path (a tree's branches)
             mass[i, j] = mass[j, i] = 0.0
         j = parent_of(model, i)
         while j >= 0:
-            value = vdot((axes[j + 1, 0], axes[j + 1, 1], axes[j + 1, 2]), fa) \
-                + vdot((axes[j + 1, 3], axes[j + 1, 4], axes[j + 1, 5]), fl)
+            ja, jl = load_axis(axes, j + 1)
+            value = vdot(ja, fa) + vdot(jl, fl)
             mass[i, j] = mass[j, i] = value
             j = parent_of(model, j)
         if kp > 0:

@@ -19,7 +19,7 @@ import numpy as np
 from numba import njit
 
 from nedyn.kernels.columns import tau_columns
-from nedyn.kernels.common import BAD_SHAPE, HELPER, INLINE, JIT, NONFINITE, OK, n_bodies
+from nedyn.kernels.common import BAD_SHAPE, HELPER, INLINE, JIT, NO, NONFINITE, OK, YES, n_bodies, offsets
 from nedyn.kernels.crba import ltl_factor
 from nedyn.kernels.passes import (
     ALL_ROWS,
@@ -27,8 +27,6 @@ from nedyn.kernels.passes import (
     FN,
     FORCE_ROWS,
     MASS,
-    NO,
-    YES,
     acceleration_pass,
     composite_pass,
     kinematics_pass,
@@ -73,10 +71,16 @@ def id_derivatives_block(model, q, qd, qdd, fext, tau, out, fext_world, start, s
     return OK, 0
 
 
+# Forward dynamics' scratch (nedyn.kernels.common.offsets): matrices dtau/dq, dtau/dqd, the factor of M, L^-1;
+# vectors: the accelerations (zeros for the bias pass), the bias b (tau at qdd = 0).
+DQ, DV, FACTOR, L_INV, MATS = offsets(1, 1, 1, 1)
+ACC, BIAS, VECS = offsets(1, 1)
+
+
 @njit(**HELPER)
 def fd_scratch(n):
-    """(dtau/dq, dtau/dqd, factor of M, L^-1) (4, n, n) and (zeros, tau again) (2, n)."""
-    return np.zeros((4, n, n)), np.zeros((2, n))
+    """The matrices (MATS, n, n) and vectors (VECS, n) of forward dynamics' derivatives, named below."""
+    return np.zeros((MATS, n, n)), np.zeros((VECS, n))
 
 
 @njit(**HELPER)
@@ -138,8 +142,8 @@ def accelerations(model, factor, minv, scratch, tau, bias, qdd):
 def fd_derivatives_sample(model, q, qd, tau, fext, fext_world, ws, mats, vecs, qdd, out):
     """qdd = FD(q, qd, tau) and (dqdd/dq, dqdd/dqd, M^-1) of one state; SINGULAR or NONFINITE as forward dynamics."""
     drift = fext_world and fext.shape[0] > 0
-    dq, dv, factor, scratch = mats[0], mats[1], mats[2], mats[3]
-    acc, bias = vecs[0], vecs[1]             # acc: zeros, then the accelerations
+    dq, dv, factor, scratch = mats[DQ], mats[DV], mats[FACTOR], mats[L_INV]
+    acc, bias = vecs[ACC], vecs[BIAS]
     kinematics_pass(model, q, qd, ws)
     for stage in range(2):      # the passes written (and inlined) once: at qdd = 0, then at qdd = FD(q, qd, tau)
         first = stage == 0

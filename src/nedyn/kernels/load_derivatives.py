@@ -24,7 +24,7 @@ import numpy as np
 from numba import njit
 
 from nedyn.kernels.columns import load_drift, subtree_force_rate, tau_columns
-from nedyn.kernels.common import BAD_SHAPE, HELPER, INLINE, JIT, NONFINITE, OK, n_bodies, parent_of
+from nedyn.kernels.common import BAD_SHAPE, HELPER, INLINE, JIT, NO, NONFINITE, OK, YES, n_bodies, parent_of
 from nedyn.kernels.passes import (
     ALL_ROWS,
     C0,
@@ -33,14 +33,12 @@ from nedyn.kernels.passes import (
     FN,
     FORCE_ROWS,
     MASS,
-    NO,
     PW,
     QF,
     RW,
     SA,
     VF,
     XA,
-    YES,
     YS,
     acceleration_pass,
     composite_pass,
@@ -56,7 +54,7 @@ from nedyn.kernels.spatial import force_cross, inertia_times, variation_times
 from nedyn.kernels.spec import KernelSpec
 from nedyn.kernels.vec3 import mtv, vadd, vcross, vscale, vsub
 
-# The variable differentiated by: plain int64s, not literals (see nedyn.kernels.passes.YES).
+# The variable differentiated by: plain int64s, not literals (see nedyn.kernels.common.offsets).
 BY_Q, BY_QD, BY_QDD = np.int64(0), np.int64(1), np.int64(2)
 
 

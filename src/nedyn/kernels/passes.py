@@ -23,10 +23,10 @@ and acceleration by the same Sd_j and X_j beyond that); for j a descendant of i,
 dF^C_j/dx_j (only j's subtree moves); other pairs are zero.  tau_i = S_i . F^C_i, and
 dS_i/dq_j = S_j x S_i cancels the rotation term in S_i . dF^C_i.
 
-Scratch: one (n + 1, 3 WS_ROWS) array: ``ws[k, 3 row:3 row + 3]`` is the 3-vector ``row`` of slot k (slot 0
-the base, body i slot i + 1), a slot's numbers side by side (the package's (rows, n + 1, 3) layout ran
-as fast: either is fine).  The body block (rows B0 ..) and the composite block (rows C0 .., the
-same layout) are apart, so forward dynamics can composite twice.
+Scratch: one (n + 1, 3 WS_ROWS) array, its rows named below: ``ws[k, 3 row:3 row + 3]`` is the 3-vector
+``row`` of slot k (slot 0 the base, body i slot i + 1), a slot's numbers side by side.  The body block
+(rows B0 ..) and the composite block (rows C0 .., the same layout) are apart, so forward dynamics can
+composite twice.
 """
 
 import math
@@ -42,30 +42,24 @@ from nedyn.kernels.common import (
     gravity_of,
     joint_geometry,
     n_bodies,
+    offsets,
     parent_of,
 )
 from nedyn.kernels.rne import joint_transform
 from nedyn.kernels.spatial import force_cross, inertia_times, motion_cross, variation_sym, world_axis, world_inertia
 from nedyn.kernels.vec3 import mm, mv, vadd, vcross, vscale, vsub
 
-# Row numbers are numpy integers: numba types a Python int constant passed to a helper as a literal and
-# compiles the helper once per value (nine copies of load6); np.int64 constants are plain int64.
-_I = np.int64
-# Per-body kinematics: world rotation (3 rows), origin, axis S, velocity v, Sd = v x S, acceleration a, X.
-RW, PW, SA, SL, VA, VL, DA, DL, AA, AL, XA, XL = (_I(r) for r in (0, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13))
-# Body block: mass (in column 0), h, I_O (3 rows), momentum (L ; P), Sym (2 rows), force (n ; f), then
-# the world-fixed external wrench terms N, Fs, P (3 rows).  The composite block repeats it at C0.
-B0 = _I(14)
-MASS, H, IO, MOM_N, MOM_F, SYM, FN, FF, EN, EF, EP = (_I(r) for r in (0, 1, 2, 5, 6, 7, 9, 10, 11, 12, 13))
-INERTIAL_ROWS, FORCE_ROWS, ALL_ROWS = _I(9), _I(11), _I(16)      # composite these many rows of the block
-C0 = B0 + ALL_ROWS
-# Joint i's own columns: Y^C S (2 rows), dF^C/dq_i, dF^C/dqd_i (2 rows each), r, e (S_i . D^C x = r . xa;
-# S_i . drift(w) = e . w).
-YS, QF, VF, RR, ER = (C0 + ALL_ROWS + _I(r) for r in (0, 2, 4, 6, 7))
-WS_ROWS = int(ER) + 1
-# Flags for the helpers, for the same reason: numpy booleans are plain booleans to numba, so a helper that
-# takes a flag compiles once, not once per literal True/False (its branches cost nothing at run time).
-YES, NO = np.bool_(True), np.bool_(False)
+# The workspace's rows (nedyn.kernels.common.offsets).  Per-body kinematics: world rotation (3 rows), origin,
+# axis S (angular, linear), velocity v, Sd = v x S, acceleration a, X.
+RW, PW, SA, SL, VA, VL, DA, DL, AA, AL, XA, XL, KINEMATICS_ROWS = offsets(3, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1)
+# A block of body terms, at B0 (each body's own) and at C0 (summed over its subtree): mass (in column 0), h,
+# I_O (3 rows), momentum (L ; P), Sym (2 rows), force (n ; f), then the world-fixed external wrench terms
+# N, Fs, P (3 rows).
+MASS, H, IO, MOM_N, MOM_F, SYM, FN, FF, EN, EF, EP, ALL_ROWS = offsets(1, 1, 3, 1, 1, 2, 1, 1, 1, 1, 3)
+INERTIAL_ROWS, FORCE_ROWS = FN, EN      # composite the rows before the forces, or before the external terms
+# The whole workspace: kinematics, the two blocks, then joint i's own columns: Y^C S (2 rows), dF^C/dq_i,
+# dF^C/dqd_i (2 rows each), r, e (S_i . D^C x = r . xa; S_i . drift(w) = e . w).
+_, B0, C0, YS, QF, VF, RR, ER, WS_ROWS = offsets(KINEMATICS_ROWS, ALL_ROWS, ALL_ROWS, 2, 2, 2, 1, 1)
 
 
 @njit(**HELPER)

@@ -25,8 +25,8 @@ matrix and regressor kernels.  Entry points: ``*_single`` for one sample (1-D ar
 single-call fast path, :mod:`nedyn.kernels.lean`) and ``*_block`` for samples start..stop-1
 of 2-D arrays (one chunk of the batch runner, :mod:`nedyn.kernels.runner`).
 
-Scratch: one (WS_ROWS, n + 1, 3) array per sample or chunk; ``ws[row, k]`` is the vector named
-by ``row`` (below) of slot ``k``: slot 0 is the base, body ``i`` is slot ``i + 1``.  The base
+Scratch: one (WS_ROWS, n + 1, 3) array per sample or chunk, its rows named below; ``ws[row, k]`` is
+the vector ``row`` of slot ``k``: slot 0 is the base, body ``i`` is slot ``i + 1``.  The base
 slot is set once, when the workspace is made, and never written by the passes.
 """
 
@@ -52,17 +52,16 @@ from nedyn.kernels.common import (
     joint_geometry,
     n_bodies,
     nonfinite,
+    offsets,
     parent_of,
 )
 from nedyn.kernels.spec import KernelSpec
 from nedyn.kernels.vec3 import load, load_mat, mm, mtv, mv, store, store_mat, vadd, vcross, vdot, vscale, vsub
 
-# Rows of the scratch array: origin in the parent's frame, origin in world, angular velocity and
-# acceleration, origin velocity and acceleration (body axes), joint force and moment (body axes);
-# then rotations as three rows each: parent <- body, world <- body.
-P, P_W, W, WD, V, A, F, N = 0, 1, 2, 3, 4, 5, 6, 7
-ROT, ROT_W = 8, 11
-WS_ROWS = 14
+# Rows of the scratch array (nedyn.kernels.common.offsets): origin in the parent's frame, origin in world,
+# angular velocity and acceleration, origin velocity and acceleration (body axes), joint force and moment
+# (body axes); then rotations as three rows each: parent <- body, world <- body.
+P, P_W, W, WD, V, A, F, N, ROT, ROT_W, WS_ROWS = offsets(1, 1, 1, 1, 1, 1, 1, 1, 3, 3)
 
 
 @njit(**HELPER)
@@ -313,8 +312,8 @@ def kinematics_block(model, q, qd, qdd, out, start, stop):
             for r in range(3):
                 for col in range(3):
                     out[s, i, 3 * r + col] = ws[ROT_W + r, k, col]
-                for slot in range(5):           # P_W, W, WD, V, A are rows 1..5
-                    out[s, i, 9 + 3 * slot + r] = ws[P_W + slot, k, r]
+                for slot, row in enumerate((P_W, W, WD, V, A)):
+                    out[s, i, 9 + 3 * slot + r] = ws[row, k, r]
                 out[s, i, 24 + r] = acc_c[r]
     return OK, 0
 
