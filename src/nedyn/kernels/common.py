@@ -29,7 +29,8 @@ Scratch layouts
 Each kernel family's scratch array is declared once, as one table of named offsets made by
 :func:`offsets` (``rne.py``: rows of the (rows, n + 1, 3) workspace; ``rne_lanes.py``: rows of the
 (n + 1, rows, LANES) lane workspace; ``passes.py``: rows of the world-frame workspace; ``crba.py``:
-columns of a composite inertia), and the kernels index the scratch by those names only.
+columns of a composite inertia and of a joint axis; ``derivatives.py``: forward dynamics' matrices and
+vectors), and the kernels index the scratch by those names only.
 """
 
 import math
@@ -52,9 +53,9 @@ def offsets(*sizes: int | np.int64) -> tuple[np.int64, ...]:
     the total: ``P, R, ROWS = offsets(1, 3)`` gives 0, 1, 4.
 
     The offsets are numpy integers, not Python ints: numba types a Python int constant passed to a helper
-    as a literal and compiles the helper once per value (nine copies of one accessor, at a second of
-    compile time each), while an ``np.int64`` is a plain int64 (one copy; LLVM still folds the constant
-    into the inlined code).  ``YES``/``NO`` below are the flags' counterpart."""
+    as a literal and compiles the helper once per value (nine copies of ``passes.load6``), while an
+    ``np.int64`` global is a plain int64 (one copy; its value is still a compile-time constant of the
+    code it is inlined into).  ``YES``/``NO`` below are the flags' counterpart."""
     out, at = [], 0
     for size in sizes:
         out.append(np.int64(at))
