@@ -1,7 +1,6 @@
 """docs/errors.md, the catalogue of bad inputs, is checked row by row: each row's case below must end in the
 error type and message the row documents, and every case here has its row (and the other way round)."""
 
-import dataclasses
 import os
 import re
 import sys
@@ -92,7 +91,8 @@ case("dhfile-qlim-three-values")(lambda tmp: _dh(tmp, link="qlim = [1, 2, 3]"))
 case("dhfile-unknown-key")(lambda tmp: _dh(tmp, link="lenght = 0.3"))
 case("dhfile-yaml-alias-bomb")(lambda tmp: from_dh_file(_file(tmp, "bomb.yaml", "a: &a [x, x, x, x, x, x, x, x]\n"
                                                             "b: &b [*a, *a, *a, *a, *a, *a, *a, *a]\nlinks: [*b]\n")))
-case("dhfile-angles-key")(lambda tmp: _dh(tmp, top='angles = "deg"'))
+case("dhfile-misspelt-key")(lambda tmp: _dh(tmp, link="alfa = 0.1"))
+case("dhfile-unknown-top-key")(lambda tmp: _dh(tmp, top="degree = true"))
 case("dhfile-degrees-not-boolean")(lambda tmp: _dh(tmp, top='degrees = "deg"'))
 case("dhfile-infinite-d")(lambda tmp: _dh(tmp, link="d = inf"))
 case("dhfile-yaml11-base60")(lambda tmp: from_dh_file(_file(tmp, "t.yaml", "name: t\nlinks:\n  - a: 0.5\n"
@@ -318,11 +318,9 @@ case("codegen-unknown-language")(lambda tmp: nedyn.codegen(nedyn.planar_2r(), "f
 case("codegen-unknown-function")(lambda tmp: nedyn.codegen(nedyn.planar_2r(), "c", functions=["jacobian"]))
 case("codegen-bad-prefix")(lambda tmp: nedyn.codegen(nedyn.planar_2r(), "c", prefix="my-arm"))
 
-# --- renamed keywords, attributes and keys (nedyn.renamed) --------------------------------------------------
-case("renamed-keyword")(lambda tmp: nedyn.planar_2r().with_payload(1.0, (0, 0, 0), link="tool"))
-case("renamed-attribute")(lambda tmp: nedyn.PayloadEstimate(
-    **{f.name: None for f in dataclasses.fields(nedyn.PayloadEstimate) if f.init}).link)
-case("renamed-payload-key")(lambda tmp: nedyn.parse_payload("m=5,link=tool0"))
+# --- unknown keys of text specs ---------------------------------------------------------------------------
+case("payload-unknown-key")(lambda tmp: nedyn.parse_payload("m=5,frmae=tool0"))
+case("robot-spec-unknown-parameter")(lambda tmp: nedyn.load_robot("2r:i1=0.1"))
 case("dynamics-too-many-dimensions")(lambda tmp: nedyn.inverse_dynamics(nedyn.planar_2r(), np.zeros((1,) * 40 + (2,)),
                                                                         [0, 0], [0, 0]))
 case("dynamics-not-a-robot")(lambda tmp: nedyn.inverse_dynamics("2r", [0, 0], [0, 0], [0, 0]))
@@ -453,10 +451,6 @@ case("cli-simulate-absurd-duration")(lambda tmp: main(["simulate", "2r", "--q0",
                                                        "--out", str(tmp / "o")]))
 case("cli-existing-output")(lambda tmp: (tmp / "o").mkdir() or ((tmp / "o" / "simulation.csv").write_text("x") and
                             main(["simulate", "2r", "--q0", "0,0", "--duration", "0.1", "--out", str(tmp / "o")])))
-case("cli-calibrate-link-option")(lambda tmp: main(["calibrate", "2r", "--simulate", "m=1", "--link", "tool",
-                                                    "--out", str(tmp / "o")]))
-case("cli-calibrate-angles-option")(lambda tmp: main(["calibrate", "2r", "--simulate", "m=1", "--angles", "deg",
-                                                      "--out", str(tmp / "o")]))
 case("cli-empty-payload")(lambda tmp: main(["loads", "2r", "--trajectory", _cycle(tmp, np.arange(50) * 0.01),
                                             "--payload", "", "--out", str(tmp / "o.csv")]))
 case("cli-check-code")(lambda tmp: main(["check", "--term", "M[0,0]", "--expr", "__import__('os').getcwd()"]))
@@ -514,8 +508,7 @@ case("cli-size-wrench-window")(lambda tmp: _size_still(tmp, extra=["--wrench", "
 # --- the table in docs/errors.md --------------------------------------------------------------------------
 ROW = re.compile(r"^\| `(?P<id>[a-z0-9-]+)` \| (?P<input>.+?) \| (?P<error>.+?) \| `(?P<message>.+)` \|$")
 TYPES = {"ModelError": ModelError, "ValueError": ValueError, "DataFileError": nedyn.DataFileError,
-         "ExpressionError": ValueError, "TypeError": TypeError,
-         "AttributeError": AttributeError, "CacheWarning": nedyn.CacheWarning,
+         "ExpressionError": ValueError, "CacheWarning": nedyn.CacheWarning,
          "ModelWarning": ModelWarning, "IdentificationWarning": IdentificationWarning}
 
 

@@ -3,11 +3,16 @@
 Each returns the value as a plain ``float`` or ``int`` or raises ``ValueError`` naming the
 argument and the rule.  Booleans and strings are never numbers (``True`` is not 1 s, and
 ``"2"`` is not 2 samples), and NaN fails every comparison, so it is refused everywhere.
+
+:func:`did_you_mean` is the hint of every reader's "unknown key" error (ratings files, DH tables,
+payload and robot specs): the nearest known key, found one way for all of them.
 """
 
 from __future__ import annotations
 
+import difflib
 import numbers
+from collections.abc import Iterable
 from typing import Any
 
 import numpy as np
@@ -59,3 +64,34 @@ def count(value: Any, name: str, minimum: int = 0, maximum: int | None = None) -
     if k < minimum or (maximum is not None and k > maximum):
         raise ValueError(f"{name}: expected {rule}, got {k}")
     return k
+
+
+def nearest(word: str, known: Iterable[str]) -> str | None:
+    """The known name closest to ``word``, or None when none is near.
+
+    Near: half the words (split at ``_``) in common, as a rating written in other words
+    (``limit_for_average_torque`` for ``average_torque_limit``), else a spelling that
+    :func:`difflib.get_close_matches` takes at its default cutoff (``alfa`` for ``alpha``).
+    """
+    names = [str(name) for name in known]
+    if not names:
+        return None
+    word = str(word).lower()
+    words = set(word.split("_"))
+
+    def score(name: str) -> tuple[float, float]:
+        theirs = set(name.lower().split("_"))
+        return len(words & theirs) / len(words | theirs), difflib.SequenceMatcher(None, word, name.lower()).ratio()
+
+    best = max(names, key=score)
+    if score(best)[0] >= 0.5:
+        return best
+    lowered = {name.lower(): name for name in names}
+    close = difflib.get_close_matches(word, lowered, n=1)
+    return lowered[close[0]] if close else None
+
+
+def did_you_mean(word: str, known: Iterable[str], prefix: str = "") -> str:
+    """``"did you mean NAME? "`` naming the known key nearest ``word`` (written after ``prefix``), or ""."""
+    guess = nearest(word, known)
+    return f"did you mean {prefix}{guess}? " if guess is not None else ""

@@ -89,9 +89,10 @@ def test_bad_axes(arm):
     ("joint_loads", "frame", "axes"), ("joint_loads", "f_ext_frame", "f_ext_axes"),
     ("link_kinematics", "frame", "axes"),
 ])
-def test_old_keywords_name_the_new_ones(arm, function, old, new):
-    with pytest.raises(TypeError, match=f"{function}\\(\\): {old}= was renamed {new}="):
+def test_keywords_never_released_are_pythons_own_error(arm, function, old, new):
+    with pytest.raises(TypeError, match=f"unexpected keyword argument '{old}'"):
         getattr(nedyn, function)(arm, np.zeros(2), np.zeros(2), np.zeros(2), **{old: "world"})
+    getattr(nedyn, function)(arm, np.zeros(2), np.zeros(2), np.zeros(2), **{new: "world"})
     with pytest.raises(TypeError, match="unexpected keyword argument 'fram'"):
         getattr(nedyn, function)(arm, np.zeros(2), np.zeros(2), np.zeros(2), fram="world")
 

@@ -92,11 +92,11 @@ def test_angles_in_degrees(tmp_path, rng):
     np.testing.assert_allclose(nedyn.from_dh_file(deg, degrees=True).lower, a.lower)
     with pytest.raises(nedyn.ModelError, match="the file says degrees = true but degrees=False was asked for"):
         nedyn.from_dh_file(deg, degrees=False)
-    # the old spellings are refused, naming the new ones
-    old = _write(tmp_path, deg_text.replace("degrees = true", 'angles = "deg"'), "old.toml")
-    with pytest.raises(nedyn.ModelError, match=r"old\.toml: angles was renamed degrees = true"):
-        nedyn.from_dh_file(old)
-    with pytest.raises(TypeError, match=r"from_dh_file\(\): angles= was renamed degrees="):
+    # a spelling never released is an unknown key, or Python's own error for a keyword
+    other = _write(tmp_path, deg_text.replace("degrees = true", 'angles = "deg"'), "other.toml")
+    with pytest.raises(nedyn.ModelError, match=r"other\.toml: unknown key 'angles' at the top level"):
+        nedyn.from_dh_file(other)
+    with pytest.raises(TypeError, match=r"unexpected keyword argument 'angles'"):
         nedyn.from_dh_file(plain, angles="deg")
     with pytest.raises(nedyn.ModelError, match="degrees: expected true or false, got 'deg'"):
         nedyn.from_dh_file(_write(tmp_path, deg_text.replace("degrees = true", 'degrees = "deg"'), "str.toml"))

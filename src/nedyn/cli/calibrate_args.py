@@ -6,7 +6,7 @@ import argparse
 import os
 from typing import Any
 
-from nedyn.cli.common import PAYLOAD_HELP, ROBOT_HELP, CLIError, renamed_option
+from nedyn.cli.common import PAYLOAD_HELP, ROBOT_HELP, CLIError
 
 VENDORS = ("kuka", "abb", "ur", "urdf", "nedyn")
 EPILOG = """\
@@ -107,8 +107,6 @@ def add_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--duration", type=float, default=10.0, help="--simulate: excitation length in s (default 10)")
     p.add_argument("--rate", type=float, default=500.0, help="--simulate: sampling rate in Hz (default 500)")
     p.add_argument("--seed", type=int, default=0, help="--simulate: seed of the excitation and the noise")
-    renamed_option(p, "--link", "--frame", "nedyn calibrate")
-    renamed_option(p, "--angles", "--degrees", "nedyn calibrate")
 
 
 def parse_columns(text: str | None) -> dict[str, str] | None:

@@ -2,13 +2,11 @@
 
 from __future__ import annotations
 
-import argparse
 import os
 import re
 
 import numpy as np
 
-from nedyn import renamed
 from nedyn.model.specs import parse_payload
 
 
@@ -26,30 +24,6 @@ PAYLOAD_HELP = ("a load fixed to a body or frame: m=KG[,com=X,Y,Z (m, in that fr
 DEGREES_HELP = ("revolute joint angles in degrees (deg, deg/s, deg/s^2): the values given on the command line "
                 "and what is printed; never how a file is read or written: files are SI (q1 in rad), and a "
                 "column in degrees says so in its name (q1_deg, qd1_deg_s, qdd1_deg_s2)")
-
-
-class _RenamedOption(argparse.Action):
-    """A hidden old option: using it replaces the command by one that fails with ``message`` (exit 2, one line)."""
-
-    def __init__(self, option_strings, dest, message, **kwargs):
-        super().__init__(option_strings, dest, nargs="?", default=argparse.SUPPRESS, help=argparse.SUPPRESS, **kwargs)
-        self.message = message
-
-    def __call__(self, parser, namespace, values, option_string=None):
-        message = self.message
-
-        def refuse(args):
-            raise CLIError(message)
-
-        namespace.func = refuse       # fails in the command's place: nothing is read or written
-
-
-def renamed_option(parser, old, new, command):
-    """Refuse the renamed option ``old`` of ``command`` (with or without a value), naming ``new``.
-
-    The old option is not shown in ``--help``; giving it is one line ``nedyn: error: nedyn calibrate:
-    --link was renamed --frame (...)`` and exit status 2 (:mod:`nedyn.renamed`)."""
-    parser.add_argument(old, action=_RenamedOption, message=renamed.message(old, new, command))
 
 
 def angle_scale(robot, degrees):

@@ -8,6 +8,7 @@ import os
 
 import numpy as np
 
+from nedyn.checks import did_you_mean
 from nedyn.cli.common import PAYLOAD_HELP, CLIError, parse_vector
 
 WRENCH_KEYS = ("force", "moment", "frame", "t")
@@ -46,7 +47,8 @@ def _fields(text):
         if "=" in token:
             key, token = (s.strip() for s in token.split("=", 1))
             if key not in WRENCH_KEYS:
-                raise CLIError(f"--wrench {text}: unknown key {key!r} (expected {', '.join(WRENCH_KEYS)})")
+                raise CLIError(f"--wrench {text}: unknown key {key!r} ({did_you_mean(key, WRENCH_KEYS)}"
+                               f"expected {', '.join(WRENCH_KEYS)})")
             if key in fields:
                 raise CLIError(f"--wrench {text}: {key} given twice")
             fields[key] = []

@@ -23,7 +23,6 @@ from nedyn.design.tables import as_table, markdown_table, number, write_table_cs
 from nedyn.dynamics.components import joint_offsets
 from nedyn.dynamics.reduction import independent_only
 from nedyn.io import dataframe
-from nedyn.renamed import refuses
 
 if TYPE_CHECKING:
     import os
@@ -240,7 +239,6 @@ def _options(samples, max_samples, chunk_size, keep, seed, rtol):
             float(rtol))
 
 
-@refuses(starts="keep")
 def load_envelope(robot: Robot, samples: float = 10 ** 6, qd_max: ArrayLike | None = None,
                   qdd_max: ArrayLike | None = None, q_range: ArrayLike | None = None,
                   payload: Any = None, f_ext: ArrayLike | None = None, offset: ArrayLike = 0.0,

@@ -22,12 +22,12 @@ the rules are listed in ``KEYS`` and in docs/design-loads.md.  Every error is a
 
 from __future__ import annotations
 
-import difflib
 import os
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from nedyn.checks import did_you_mean
 from nedyn.dynamics.components import MAX_OFFSET
 from nedyn.errors import ModelError
 
@@ -126,19 +126,6 @@ def read_ratings(source: dict[str, Any] | str | os.PathLike[str]) -> tuple[dict[
         raise ModelError(f"{path}: not valid TOML ({exc})") from None
 
 
-def nearest(word: str, known: list[str]) -> str | None:
-    """The known name closest to ``word``: most words (split at '_') in common, then spelling; None if none is near."""
-    words = set(word.lower().split("_"))
-
-    def score(name: str) -> tuple[float, float]:
-        theirs = set(name.split("_"))
-        return len(words & theirs) / len(words | theirs), difflib.SequenceMatcher(None, word.lower(), name).ratio()
-
-    best = max(known, key=score)
-    shared, spelling = score(best)
-    return best if shared >= 0.5 or spelling >= 0.75 else None
-
-
 def _curve(raw: Any, where: str) -> tuple[tuple[float, float], ...]:
     """``[[rpm, N m], ...]``: at least two points, speeds from 0 up strictly increasing, torques finite, >= 0."""
     try:
@@ -175,8 +162,7 @@ def _value(raw: Any, rule: str, where: str) -> Any:
 
 
 def _unknown(label: str, joint: str, group: str, key: str) -> ModelError:
-    guess = nearest(key, list(KEYS[group]))
-    hint = f"did you mean {group}.{guess}? " if guess else ""
+    hint = did_you_mean(key, KEYS[group], prefix=f"{group}.")
     return ModelError(f"{label}: joint '{joint}': unknown key {group}.{key} ({hint}known: {', '.join(KEYS[group])})")
 
 
@@ -187,8 +173,7 @@ def _joint_ratings(label: str, joint: str, groups: Any) -> dict[str, Any]:
     flat = {}
     for group, values in groups.items():
         if group not in KEYS or not isinstance(values, dict):
-            guess = nearest(str(group), list(KEYS))
-            hint = f"did you mean {guess}? " if guess and guess != group else ""
+            hint = "" if group in KEYS else did_you_mean(str(group), KEYS)      # a known table given a value, not keys
             raise ModelError(f"{label}: joint '{joint}': unknown table {group!r} ({hint}expected {', '.join(KEYS)})")
         for key, raw in values.items():
             if key not in KEYS[group]:

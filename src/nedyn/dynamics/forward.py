@@ -19,7 +19,6 @@ from nedyn.dynamics.inverse import LOADS_EXT, TORQUES, check_axes
 from nedyn.dynamics.terms import MASS_MATRIX
 from nedyn.kernels import crba
 from nedyn.kernels.common import SINGULAR
-from nedyn.renamed import RENAMED, refuse
 
 if TYPE_CHECKING:
     from nedyn.model.robot import Robot
@@ -56,7 +55,7 @@ FORWARD = Kernel(crba.FORWARD, ((0,),), constrained=_constrained)
 
 
 def forward_dynamics(robot: Robot, q: ArrayLike, qd: ArrayLike, tau: ArrayLike, f_ext: ArrayLike | None = None,
-                     f_ext_axes: str = "world", *, f_ext_frame: Any = RENAMED) -> NDArray[np.float64]:
+                     f_ext_axes: str = "world") -> NDArray[np.float64]:
     """Joint accelerations (rad/s^2, m/s^2) under joint torques, gravity, friction and external wrenches.
 
     Parameters
@@ -83,8 +82,6 @@ def forward_dynamics(robot: Robot, q: ArrayLike, qd: ArrayLike, tau: ArrayLike, 
     nedyn.ModelError
         A singular mass matrix (a joint that moves neither mass nor armature).
     """
-    if f_ext_frame is not RENAMED:      # a keyword of its own, not a wrapper (nedyn.renamed)
-        refuse("forward_dynamics", "f_ext_frame", "f_ext_axes")
     if f_ext is None:
         return FORWARD.fast(robot, q, qd, tau)
     check_axes(f_ext_axes, "f_ext_axes")

@@ -7,14 +7,13 @@ the kernels' arguments are declared beside them (:mod:`nedyn.kernels.spec`).
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from nedyn.dynamics.batch import Kernel
 from nedyn.kernels import rne, rne_lanes
-from nedyn.renamed import RENAMED, refuse
 
 if TYPE_CHECKING:
     from nedyn.model.robot import Robot
@@ -31,7 +30,7 @@ def check_axes(axes: str, name: str = "axes") -> None:
 
 
 def inverse_dynamics(robot: Robot, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, f_ext: ArrayLike | None = None,
-                     f_ext_axes: str = "world", *, f_ext_frame: Any = RENAMED) -> NDArray[np.float64]:
+                     f_ext_axes: str = "world") -> NDArray[np.float64]:
     """Joint torques (revolute, N m) and forces (prismatic, N) by recursive Newton-Euler.
 
     tau = M(q) qdd + C(q, qd) qd + g(q) + friction(qd) + armature * qdd - J^T f_ext
@@ -55,8 +54,6 @@ def inverse_dynamics(robot: Robot, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, 
         For a robot with mimic joints (:class:`nedyn.Mimic`), the torques of its coordinates:
         ``G^T tau_tree``, the followers' torques supplied through the constraint.
     """
-    if f_ext_frame is not RENAMED:      # a keyword of its own, not a wrapper (nedyn.renamed)
-        refuse("inverse_dynamics", "f_ext_frame", "f_ext_axes")
     if f_ext is None:
         return TORQUES.fast(robot, q, qd, qdd)
     check_axes(f_ext_axes, "f_ext_axes")

@@ -11,7 +11,6 @@ from numpy.typing import ArrayLike, NDArray
 from nedyn.dynamics.batch import Kernel, check_robot
 from nedyn.dynamics.inverse import check_axes
 from nedyn.kernels import rne
-from nedyn.renamed import refuses
 
 if TYPE_CHECKING:
     from nedyn.model.robot import Robot
@@ -19,7 +18,6 @@ if TYPE_CHECKING:
 KINEMATICS = Kernel(rne.KINEMATICS, ((),))      # per body: rotation, position, w, wd, v, a, a_c (27 numbers)
 
 
-@refuses(link="frame")
 def external_wrench(robot: Robot, force: ArrayLike = (0.0, 0.0, 0.0), moment: ArrayLike = (0.0, 0.0, 0.0),
                     frame: int | str | None = None, point: ArrayLike | None = None) -> NDArray[np.float64]:
     """An ``f_ext`` array (n, 6) holding one wrench on one body, zeros elsewhere.
@@ -85,7 +83,6 @@ class LinkKinematics:
     axes: str
 
 
-@refuses(frame="axes")
 def link_kinematics(robot: Robot, q: ArrayLike, qd: ArrayLike | None = None, qdd: ArrayLike | None = None,
                     axes: str = "world") -> LinkKinematics:
     """Per-body poses, velocities and accelerations from the Newton-Euler forward pass.

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -12,7 +12,6 @@ from nedyn.dynamics.batch import Kernel
 from nedyn.dynamics.components import BearingLoads, bearing_loads
 from nedyn.dynamics.inverse import LOADS_EXT, check_axes
 from nedyn.kernels import rne_lanes
-from nedyn.renamed import RENAMED, refuse
 
 if TYPE_CHECKING:
     from nedyn.model.robot import Robot
@@ -77,8 +76,7 @@ class JointLoads(WrenchHalves):
 
 
 def joint_loads(robot: Robot, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, f_ext: ArrayLike | None = None,
-                axes: str = "world", f_ext_axes: str = "world", *, frame: Any = RENAMED,
-                f_ext_frame: Any = RENAMED) -> JointLoads:
+                axes: str = "world", f_ext_axes: str = "world") -> JointLoads:
     """Joint torques and the reaction forces and moments at every joint (recursive Newton-Euler).
 
     Parameters are those of :func:`inverse_dynamics`; ``axes`` picks the axes of the result
@@ -87,8 +85,6 @@ def joint_loads(robot: Robot, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, f_ext
     With mimic joints ``tau`` is the coordinates' (n) and the wrenches are every joint's of the
     tree (``len(robot.bodies)``), the followers' included.
     """
-    if frame is not RENAMED or f_ext_frame is not RENAMED:     # keywords of their own, not a wrapper (nedyn.renamed)
-        refuse("joint_loads", *(("frame", "axes") if frame is not RENAMED else ("f_ext_frame", "f_ext_axes")))
     world = axes == "world"
     if f_ext is None and (world or axes == "local"):
         tau, loads = LOADS.fast(robot, q, qd, qdd, world)

@@ -10,7 +10,6 @@ import numpy as np
 from nedyn.identification import consistency as cs
 from nedyn.identification.frames import in_frame, matrix, vector
 from nedyn.identification.measurement import from_logs, measured_load, payload_columns
-from nedyn.renamed import refuses_attributes
 
 if TYPE_CHECKING:
 
@@ -20,7 +19,6 @@ if TYPE_CHECKING:
     from nedyn.logs.log import Log
     from nedyn.model.robot import Robot
 
-@refuses_attributes(link="body", link_name="body_name")
 @dataclass(frozen=True)
 class PayloadEstimate:
     """An identified payload, with its uncertainty and a verdict on the fit.

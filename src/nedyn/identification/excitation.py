@@ -22,7 +22,6 @@ from nedyn import checks
 from nedyn.dynamics.reduction import independent_only
 from nedyn.identification.base_parameters import payload_rank
 from nedyn.kernels import regressor as _k
-from nedyn.renamed import refuses
 
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike, NDArray
@@ -153,7 +152,6 @@ def payload_condition(robot, q, qd, qdd, body, rank=10):
     return float(np.sqrt(ev[0] / low)) if low > 0 else np.inf
 
 
-@refuses(link="frame")
 def excitation_trajectory(robot: Robot, duration: float, harmonics: int = 5, seed: int = 0, period: float | None = None,
                           frame: int | str | None = None, center: ArrayLike | None = None,
                           acceleration_limit: ArrayLike | None = None, margin: float = LIMIT_MARGIN,

@@ -40,7 +40,6 @@ from nedyn.identification.frames import frame_map, matrix
 from nedyn.identification.measurement import carrying_joints, from_logs, measured_load, payload_columns
 from nedyn.identification.plausibility import PAYLOAD_RADIUS
 from nedyn.identification.uncertainty import hac_covariance
-from nedyn.renamed import refuses
 
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike
@@ -89,7 +88,6 @@ def _frame_name(robot, frame, index):
     return robot.bodies[index].name
 
 
-@refuses(link="frame")
 def identify_payload(robot: Robot, t: ArrayLike | Log, q: ArrayLike | None = None, tau: ArrayLike | None = None,
                      qd: ArrayLike | None = None, qdd: ArrayLike | None = None,
                      tau_unloaded: ArrayLike | Log | None = None, frame: int | str | None = None,

@@ -33,13 +33,13 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike
 
+from nedyn.checks import did_you_mean
 from nedyn.errors import DataFileError
 from nedyn.logs import rtde
 from nedyn.logs.columns import degree_scale, table_columns
 from nedyn.logs.log import QUANTITIES, Log
 from nedyn.logs.tables import check_increasing, read_table
 from nedyn.logs.torques import kind_of, refusal, torque_constants
-from nedyn.renamed import refuses
 
 if TYPE_CHECKING:
     from nedyn.model.robot import Robot
@@ -48,7 +48,6 @@ FORMATS = ("csv", "ur-rtde", "ros2")
 TIME_NAMES = ("t", "time", "timestamp")
 
 
-@refuses(angles="degrees")
 def read_log(path: str | os.PathLike[str], robot: Robot | None = None, format: str | None = None,
              columns: Mapping[str, str | Sequence[str]] | None = None, degrees: bool = False, topic: str | None = None,
              resample: float | ArrayLike | None = None, torque_source: str | None = None,
@@ -235,7 +234,9 @@ def _spec(path, fmt, header, columns, source, has_constants):
     if columns:
         unknown = sorted(set(columns) - set(QUANTITIES) - {"t"})
         if unknown:
-            raise ValueError(f"columns: unknown key {unknown[0]!r} (expected t, q, qd, qdd, tau)")
+            known = ("t", *QUANTITIES)
+            raise ValueError(f"columns: unknown key {unknown[0]!r} ({did_you_mean(unknown[0], known)}"
+                             f"expected {', '.join(known)})")
         spec.update(columns)
     return spec
 

@@ -21,8 +21,8 @@ quotes (``"2"``) where a number belongs is an error naming the file, the key and
 is a non-finite gravity or a list of the wrong length.  A value written as text names symbols:
 ``a = "l1"``, ``mass = "m1"``, ``com = ["-l1/2", 0, 0]`` give a symbolic robot for ``nedyn eom``
 (``examples/planar_3r_symbolic.toml``), parsed by the safe expression parser only.  ``degrees = true``
-at the top gives alpha, offset and qlim of revolute joints (theta of prismatic ones) in degrees
-(the older ``angles = "deg"`` is refused, naming it).
+at the top gives alpha, offset and qlim of revolute joints (theta of prismatic ones) in degrees.
+An unknown key is an error naming the file, the key and the nearest known key.
 YAML is read with YAML 1.2's core schema for numbers and booleans (``1e-3`` is a number, ``yes``
 text), and the forms YAML 1.1 reads as other numbers than 1.2 (``1:30`` base 60, ``010`` octal,
 ``0b1``, ``1_000``) are refused with their line; a key given twice in one mapping is refused, as TOML
@@ -41,13 +41,13 @@ from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
 
+from nedyn.checks import did_you_mean
 from nedyn.errors import ModelError
 from nedyn.model.builders import DHLink, from_dh
 from nedyn.model.spatial import is_symbolic
 from nedyn.model.values import PLAIN_NUMBER, inertia_policy
 from nedyn.model.values import array as _array
 from nedyn.model.values import scalar as _scalar
-from nedyn.renamed import message, refuses
 
 if TYPE_CHECKING:
     from nedyn.model.robot import Robot
@@ -56,7 +56,6 @@ _LINK_KEYS = {"a", "alpha", "d", "offset", "kind", "mass", "com", "inertia", "th
               "viscous", "coulomb", "armature", "name"}
 _NUMBER_KEYS = ("a", "alpha", "d", "offset", "mass", "theta", "viscous", "coulomb", "armature")
 _TOP_KEYS = {"name", "convention", "gravity", "links", "tool", "inertia_check", "degrees"}
-_RENAMED_TOP = {"angles": "degrees = true"}        # old top-level key -> what to write (nedyn.renamed)
 
 
 def _inertia_matrix(value, where):
@@ -255,12 +254,11 @@ def _radians(fields, exact):
 
 def _top_fields(doc, path, inertia_check):
     """from_dh's keyword arguments from the top level of a table file, checked (gravity may name symbols)."""
-    for old, new in _RENAMED_TOP.items():
-        if old in doc:
-            raise ModelError(message(old, new, path))
     unknown_top = set(doc) - _TOP_KEYS
     if unknown_top:
-        raise ModelError(f"{path}: unknown key '{sorted(unknown_top, key=str)[0]}' at the top level")
+        key = sorted(unknown_top, key=str)[0]
+        raise ModelError(f"{path}: unknown key '{key}' at the top level ({did_you_mean(key, sorted(_TOP_KEYS))}"
+                         f"known: {', '.join(sorted(_TOP_KEYS))})")
     for key in ("name", "convention", "inertia_check"):
         if key in doc and not isinstance(doc[key], str):
             raise ModelError(f"{path}: {key}: expected a string, got {type(doc[key]).__name__}")
@@ -288,7 +286,6 @@ def _degrees(doc, path, degrees):
     return declared if degrees is None else bool(degrees)
 
 
-@refuses(angles="degrees")
 def from_dh_file(path: str | os.PathLike[str], inertia_check: str | None = None,
                  degrees: bool | None = None) -> Robot:
     """A robot from a DH table file (``.toml``, ``.yaml`` or ``.yml``); see the module docstring.
@@ -313,8 +310,9 @@ def from_dh_file(path: str | os.PathLike[str], inertia_check: str | None = None,
             raise ModelError(f"{where}: expected a table of DH parameters")
         unknown = set(entry) - _LINK_KEYS
         if unknown:
-            raise ModelError(f"{where}: unknown key '{sorted(unknown, key=str)[0]}' "
-                             f"(known: {', '.join(sorted(_LINK_KEYS))})")
+            key = sorted(unknown, key=str)[0]
+            raise ModelError(f"{where}: unknown key '{key}' ({did_you_mean(key, sorted(_LINK_KEYS))}"
+                             f"known: {', '.join(sorted(_LINK_KEYS))})")
         fields, symbolic = symbolic_fields(dict(entry), where)
         fields = _link_fields(fields, where)                    # checked, then converted
         table.append(DHLink(**(_radians(fields, symbolic) if degrees else fields)))

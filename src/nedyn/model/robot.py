@@ -23,7 +23,6 @@ from nedyn.model.locking import locked_bodies
 from nedyn.model.spatial import combine_rigid, is_symbolic
 from nedyn.model.values import array as _array
 from nedyn.model.values import exact, refuse_non_numbers
-from nedyn.renamed import refuses
 
 
 @dataclass(frozen=True, eq=False)
@@ -214,7 +213,6 @@ class Robot:
                 kept.append(rule)
         return values, tuple(kept)
 
-    @refuses(link="frame")
     def with_payload(self, mass: float, com: ArrayLike, inertia: ArrayLike | None = None,
                      frame: int | str | None = None) -> Robot:
         """A new robot carrying a rigid payload fixed to a body or to a named frame.
@@ -256,7 +254,6 @@ class Robot:
         has_child = {b.parent for b in self.bodies}
         return [b.name for i, b in enumerate(self.bodies) if i not in has_child]
 
-    @refuses(link="frame")
     def attachment(self, frame: int | str | None = None) -> tuple[int, np.ndarray]:
         """(body index, 4x4 pose in that body's frame) of ``frame``: a body index, body, joint or frame name.
 

@@ -14,12 +14,12 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from nedyn.checks import did_you_mean
 from nedyn.errors import ModelError, excerpt
 from nedyn.model.builders import PARAMS_2R, lecture_arm
 from nedyn.model.dh_files import from_dh_file
 from nedyn.model.urdf import from_urdf
 from nedyn.model.values import PLAIN_NUMBER
-from nedyn.renamed import message
 
 if TYPE_CHECKING:
     from nedyn.model.robot import Robot
@@ -40,7 +40,8 @@ def arm_parameters(text: str, what: str = "ROBOT") -> dict[str, float]:
         if not sep or not name:
             raise ModelError(f"{what}: expected name=value pairs such as 2r:m1=2,l2=0.8, got {item!r}")
         if name not in PARAMS_2R:
-            raise ModelError(f"{what}: unknown parameter {name!r} of the 2r arm (known: {' '.join(PARAMS_2R)})")
+            raise ModelError(f"{what}: unknown parameter {name!r} of the 2r arm ({did_you_mean(name, PARAMS_2R)}"
+                             f"known: {' '.join(PARAMS_2R)})")
         if name in out:
             raise ModelError(f"{what}: parameter {name} given twice")
         number = float(value) if PLAIN_NUMBER.match(value) else float("nan")
@@ -113,7 +114,6 @@ def _spec_file(text, what):
 
 
 PAYLOAD_KEYS = ("m", "com", "inertia", "rpy", "frame")
-_RENAMED_KEYS = {"link": "frame"}           # old key -> new key (nedyn.renamed)
 
 
 def _payload_fields(text, what):
@@ -122,10 +122,9 @@ def _payload_fields(text, what):
     for token in (t.strip() for t in text.split(",")):
         if "=" in token:
             key, token = (s.strip() for s in token.split("=", 1))
-            if key in _RENAMED_KEYS:
-                raise ModelError(message(key, _RENAMED_KEYS[key], what))
             if key not in PAYLOAD_KEYS:
-                raise ModelError(f"{what}: unknown key {key!r} (expected {', '.join(PAYLOAD_KEYS)})")
+                raise ModelError(f"{what}: unknown key {key!r} ({did_you_mean(key, PAYLOAD_KEYS)}"
+                                 f"expected {', '.join(PAYLOAD_KEYS)})")
             if key in fields:
                 raise ModelError(f"{what}: {key} given twice")
             fields[key] = []
@@ -169,7 +168,7 @@ def parse_payload(text: str, what: str = "--payload") -> dict[str, Any]:
     frame's axes, or in axes turned from them by ``rpy`` (roll, pitch, yaw in rad about the fixed
     x, y, z axes, as a URDF origin: a tool whose axis is not the flange's).
     ``@FILE`` reads the spec from a file (such as ``load_data_nedyn.txt`` from ``nedyn calibrate
-    --vendor nedyn``).  The old key ``link=`` is refused, naming ``frame=``."""
+    --vendor nedyn``).  An unknown key is an error naming the nearest known one."""
     if not isinstance(text, str):
         raise ModelError(f"{what}: expected a payload spec such as m=5,com=0,0,0.1, got {type(text).__name__}")
     if not text.strip():

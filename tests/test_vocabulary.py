@@ -1,5 +1,6 @@
-"""One vocabulary (issue 15): every old name -- keyword, attribute, CLI option, spec key, DH-file key -- is
-refused with a message naming the new one, through nedyn.renamed, and the new name does the old one's work."""
+"""One vocabulary: the names of 0.1.0 and nothing else.  An unknown keyword is Python's own TypeError, an
+unknown attribute Python's AttributeError, an unknown CLI option argparse's error, and an unknown key of a
+file or text spec the reader's "unknown key" error naming the nearest known key (nedyn.checks.did_you_mean)."""
 
 import dataclasses
 import os
@@ -10,39 +11,11 @@ import pytest
 
 import nedyn
 from nedyn import Frame, ModelError
+from nedyn.checks import did_you_mean, nearest
 from nedyn.cli import build_parser, main
+from nedyn.design.ratings import parse_ratings
 from nedyn.identification import PayloadEstimate
-from nedyn.model.specs import parse_payload
-from nedyn.renamed import message, refuses, refuses_attributes
-
-
-# --- the mechanism -------------------------------------------------------------------------------------------
-def test_one_wording_for_every_refusal():
-    @refuses(old="new")
-    def f(x, new=None):
-        return x, new
-
-    assert f(1, new=2) == (1, 2) and f(1) == (1, None)
-    with pytest.raises(TypeError, match=r"^f\(\): old= was renamed new=$"):
-        f(1, old=2)
-    with pytest.raises(TypeError, match=r"unexpected keyword argument 'nwe'"):
-        f(1, nwe=2)         # a misspelling is still Python's own error
-    assert message("--link", "--frame", "nedyn calibrate") == (
-        "nedyn calibrate: --link was renamed --frame (the body or frame that carries the payload)")
-
-
-def test_an_old_attribute_names_the_new_one_and_others_stay_attribute_errors():
-    @refuses_attributes(old="new")
-    @dataclasses.dataclass(frozen=True)
-    class Thing:
-        new: int
-
-    thing = Thing(3)
-    assert thing.new == 3 and not hasattr(thing, "old")
-    with pytest.raises(AttributeError, match=r"^Thing: old was renamed new$"):
-        _ = thing.old
-    with pytest.raises(AttributeError, match="'Thing' object has no attribute 'other'"):
-        _ = thing.other
+from nedyn.model.specs import load_robot, parse_payload
 
 
 # --- library keywords ------------------------------------------------------------------------------------------
@@ -63,7 +36,7 @@ def _log(tmp_path):
     return str(path)
 
 
-KEYWORDS = {       # what is called, old keyword, new keyword
+KEYWORDS = {       # what is called, a keyword it does not take, the one it takes, a value
     "Robot.with_payload": (lambda arm, tmp, **kw: arm.with_payload(1.0, (0, 0, 0), **kw), "link", "frame", "tool"),
     "Robot.attachment": (lambda arm, tmp, **kw: arm.attachment(**kw), "link", "frame", "tool"),
     "external_wrench": (lambda arm, tmp, **kw: nedyn.external_wrench(arm, (1.0, 0, 0), **kw), "link", "frame", 0),
@@ -77,9 +50,9 @@ KEYWORDS = {       # what is called, old keyword, new keyword
 
 
 @pytest.mark.parametrize("name", KEYWORDS)
-def test_old_keywords_are_refused_naming_the_new_ones(name, arm, tmp_path):
+def test_a_keyword_never_released_is_pythons_own_error_and_the_keyword_works(name, arm, tmp_path):
     call, old, new, value = KEYWORDS[name]
-    with pytest.raises(TypeError, match=rf"^{re.escape(name)}\(\): {old}= was renamed {new}= \("):
+    with pytest.raises(TypeError, match=rf"unexpected keyword argument '{old}'"):
         call(arm, tmp_path, **{old: value})
     if value is not None:           # identify_payload's new keyword works in tests/identification
         call(arm, tmp_path, **{new: value})
@@ -119,42 +92,36 @@ def test_payload_estimate_names_the_carrying_body_body():
     est = PayloadEstimate(**{f.name: None for f in dataclasses.fields(PayloadEstimate) if f.init} | {"body": 1,
                                                                                                     "body_name": "b"})
     assert (est.body, est.body_name) == (1, "b")
-    with pytest.raises(AttributeError, match=r"PayloadEstimate: link was renamed body \(the index of the body"):
-        _ = est.link
-    with pytest.raises(AttributeError, match="PayloadEstimate: link_name was renamed body_name"):
-        _ = est.link_name
+    for other in ("link", "link_name"):
+        with pytest.raises(AttributeError, match=f"'PayloadEstimate' object has no attribute '{other}'"):
+            getattr(est, other)
 
 
 # --- text specs --------------------------------------------------------------------------------------------------
-def test_payload_spec_takes_frame_and_refuses_link(arm, tmp_path):
+def test_payload_spec_takes_frame_and_no_other_key(arm, tmp_path):
     assert parse_payload("m=5,com=0,0,0.1,frame=tool")["frame"] == "tool"
     assert parse_payload("m=5,frame=1")["frame"] == 1          # a body index, as --frame takes it
-    with pytest.raises(ModelError, match=r"^--payload: link was renamed frame \(a body or any frame"):
+    with pytest.raises(ModelError, match=r"^--payload: unknown key 'link' \(expected m, com, inertia, rpy, frame\)$"):
         parse_payload("m=5,com=0,0,0.1,link=tool")
     with pytest.raises(ModelError, match="expected m, com, inertia, rpy, frame"):
         parse_payload("m=5,lnk=tool")
-    spec = tmp_path / "load.txt"
-    spec.write_text("# an old file\nm=1,com=0,0,0,link=tool\n")
-    with pytest.raises(ModelError, match="link was renamed frame"):
-        parse_payload(f"@{spec}")
 
 
 # --- the command line ------------------------------------------------------------------------------------------
-@pytest.mark.parametrize("old, new", [(["--link", "tool"], "--frame"), (["--angles", "deg"], "--degrees"),
-                                      (["--angles=deg"], "--degrees"), (["--angles"], "--degrees")])
-def test_old_calibrate_options_exit_2_naming_the_new_ones(old, new, tmp_path, capsys):
+@pytest.mark.parametrize("other", [["--link", "tool"], ["--angles", "deg"], ["--angles=deg"], ["--angles"]])
+def test_an_option_never_released_is_argparses_error(other, tmp_path, capsys):
     out = tmp_path / "out"
-    assert main(["calibrate", "2r", "--simulate", "m=1", *old, "--out", str(out)]) == 2
-    err = capsys.readouterr().err
-    assert err.startswith(f"nedyn: error: nedyn calibrate: {old[0].split('=')[0]} was renamed {new} (")
-    assert err.count("\n") == 1 and not out.exists()
+    with pytest.raises(SystemExit) as exit_:
+        main(["calibrate", "2r", "--simulate", "m=1", *other, "--out", str(out)])
+    assert exit_.value.code == 2
+    assert f"error: unrecognized arguments: {' '.join(other)}" in capsys.readouterr().err and not out.exists()
 
 
-def test_old_payload_key_on_the_command_line_exits_2(tmp_path, capsys):
-    assert main(["simulate", "2r", "--q0", "0,0", "--duration", "0.1", "--payload", "m=1,link=tool",
+def test_an_unknown_payload_key_on_the_command_line_exits_2(tmp_path, capsys):
+    assert main(["simulate", "2r", "--q0", "0,0", "--duration", "0.1", "--payload", "m=1,frmae=tool",
                  "--out", str(tmp_path / "o")]) == 2
-    assert capsys.readouterr().err == ("nedyn: error: --payload: link was renamed frame (a body or any frame the "
-                                       "model keeps (a URDF link such as tool0), by name or index)\n")
+    assert capsys.readouterr().err == ("nedyn: error: --payload: unknown key 'frmae' (did you mean frame? "
+                                       "expected m, com, inertia, rpy, frame)\n")
 
 
 def _help_texts():
@@ -245,3 +212,98 @@ def test_symbolic_results_cannot_be_changed():
         with pytest.raises(dataclasses.FrozenInstanceError):
             setattr(obj, name, None)
     assert eom.link_equations is eom.link_equations         # built once, then kept
+
+
+# --- unknown keys of files and text specs: the reader's error, naming the nearest known key --------------------
+def test_the_nearest_key_by_words_in_common_or_by_spelling():
+    ratings = ("average_torque_limit", "rated_torque", "ratio")
+    assert nearest("limit_for_average_torque", ratings) == "average_torque_limit"     # 2 of 4 words shared
+    assert nearest("rated_torq", ratings) == "rated_torque"                          # spelling
+    assert nearest("i1", ("m1", "I1")) == "I1"                                       # case aside
+    assert nearest("clutch", ratings) is None and nearest("x", ()) is None
+    assert did_you_mean("alfa", ("a", "alpha"), prefix="links.") == "did you mean links.alpha? "
+    assert did_you_mean("zzz", ("a", "alpha")) == ""
+
+
+def _write(tmp_path, name, text):
+    path = tmp_path / name
+    path.write_text(text)
+    return str(path)
+
+
+DH = {"toml": 'name = "t"\n{top}\n[[links]]\na = 0.5\n{link}\n',
+      "yaml": "name: t\n{top}\nlinks:\n  - a: 0.5\n    {link}\n"}
+
+
+def _dh(tmp, ext, top="", link=""):
+    return nedyn.from_dh_file(_write(tmp, f"t.{ext}", DH[ext].format(top=top, link=link)))
+
+
+def _ratings(source):
+    return parse_ratings(nedyn.planar_2r(), source)
+
+
+READERS = {         # reader: (a call given a key, a misspelt key, what it names, a key near nothing, what it names)
+    "ratings": (lambda tmp, key: _ratings({"joint1": {"gear": {key: 5}}}),
+                "rated_torq", r"^ratings: joint 'joint1': unknown key gear\.rated_torq \(did you mean "
+                r"gear\.rated_torque\? known: ", "zzz", r"^ratings: joint 'joint1': unknown key gear\.zzz \(known: "),
+    "ratings file": (lambda tmp, key: _ratings(_write(tmp, "r.toml", f"[joint1.gear]\n{key} = 5\n")),
+                     "rated_torq", r"r\.toml: joint 'joint1': unknown key gear\.rated_torq \(did you mean "
+                     r"gear\.rated_torque\? ", "zzz", r"r\.toml: joint 'joint1': unknown key gear\.zzz \(known: "),
+    "ratings table": (lambda tmp, key: _ratings({"joint1": {key: {"ratio": 100}}}),
+                      "gaer", r"^ratings: joint 'joint1': unknown table 'gaer' \(did you mean gear\? expected ",
+                      "clutch", r"^ratings: joint 'joint1': unknown table 'clutch' \(expected "),
+    "DH TOML link": (lambda tmp, key: _dh(tmp, "toml", link=f"{key} = 1"),
+                     "alfa", r"t\.toml: links\[0\]: unknown key 'alfa' \(did you mean alpha\? known: a, alpha, ",
+                     "lenght", r"t\.toml: links\[0\]: unknown key 'lenght' \(known: a, alpha, "),
+    "DH TOML top": (lambda tmp, key: _dh(tmp, "toml", top=f"{key} = true"),
+                    "degree", r"t\.toml: unknown key 'degree' at the top level \(did you mean degrees\? known: ",
+                    "angles", r"t\.toml: unknown key 'angles' at the top level \(known: "),
+    "DH YAML link": (lambda tmp, key: _dh(tmp, "yaml", link=f"{key}: 1"),
+                     "ofset", r"t\.yaml: links\[0\]: unknown key 'ofset' \(did you mean offset\? known: ",
+                     "lenght", r"t\.yaml: links\[0\]: unknown key 'lenght' \(known: "),
+    "DH YAML top": (lambda tmp, key: _dh(tmp, "yaml", top=f"{key}: true", link="d: 0"),
+                    "graviti", r"t\.yaml: unknown key 'graviti' at the top level \(did you mean gravity\? known: ",
+                    "xyz", r"t\.yaml: unknown key 'xyz' at the top level \(known: "),
+    "payload spec": (lambda tmp, key: parse_payload(f"m=5,{key}=0,0,0"),
+                     "ryp", r"^--payload: unknown key 'ryp' \(did you mean rpy\? expected m, com, inertia, rpy, "
+                     r"frame\)$", "link", r"^--payload: unknown key 'link' \(expected m, com, inertia, rpy, frame\)$"),
+    "payload spec file": (lambda tmp, key: parse_payload("@" + _write(tmp, "load.txt", f"# a load\nm=1,{key}=1,1,1\n"),
+                                                         what="--configured"),
+                          "intertia", r"^--configured: unknown key 'intertia' \(did you mean inertia\? ",
+                          "zzz", r"^--configured: unknown key 'zzz' \(expected "),
+    "robot spec": (lambda tmp, key: load_robot(f"2r:{key}=0.1"),
+                   "i1", r"^2r:i1=0\.1: unknown parameter 'i1' of the 2r arm \(did you mean I1\? known: m1 m2 ",
+                   "zzz", r"^2r:zzz=0\.1: unknown parameter 'zzz' of the 2r arm \(known: m1 m2 "),
+}
+
+
+@pytest.mark.parametrize("reader", READERS)
+def test_an_unknown_key_names_the_file_or_spec_and_the_nearest_known_key(reader, tmp_path):
+    call, near, named, far, unnamed = READERS[reader]
+    with pytest.raises(ModelError, match=named):
+        call(tmp_path, near)
+    with pytest.raises(ModelError, match=unnamed) as info:
+        call(tmp_path, far)
+    assert "did you mean" not in str(info.value)
+
+
+def _still_csv(tmp_path):
+    return _write(tmp_path, "still.csv", "t,q1,q2\n" + "".join(f"{k / 100},0,0\n" for k in range(100)))
+
+
+@pytest.mark.parametrize("key, hint", [("forse", "did you mean force? "), ("zzz", "")])
+def test_an_unknown_key_of_the_wrench_spec_names_the_nearest(key, hint, tmp_path, capsys):
+    out = tmp_path / "o"
+    assert main(["size", "2r", "--trajectory", _still_csv(tmp_path), "--wrench", f"{key}=0,0,-40",
+                 "--out", str(out)]) == 2
+    assert capsys.readouterr().err == (f"nedyn: error: --wrench {key}=0,0,-40: unknown key '{key}' "
+                                       f"({hint}expected force, moment, frame, t)\n") and not out.exists()
+
+
+@pytest.mark.parametrize("key, hint", [("tua", "did you mean tau? "), ("zzz", "")])
+def test_an_unknown_key_of_the_columns_map_names_the_nearest(key, hint, tmp_path):
+    log = _write(tmp_path, "log.csv", "t,q1,q2,eff1,eff2\n0,0,0,1,1\n0.1,0.1,0.1,1,1\n0.2,0.2,0.2,1,1\n")
+    message = f"columns: unknown key '{key}' ({hint}expected t, q, qd, qdd, tau)"
+    with pytest.raises(ValueError, match=re.escape(message)):
+        nedyn.read_log(log, robot=nedyn.lecture_arm(), columns={key: "eff*"})
