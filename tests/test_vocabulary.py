@@ -307,3 +307,22 @@ def test_an_unknown_key_of_the_columns_map_names_the_nearest(key, hint, tmp_path
     message = f"columns: unknown key '{key}' ({hint}expected t, q, qd, qdd, tau)"
     with pytest.raises(ValueError, match=re.escape(message)):
         nedyn.read_log(log, robot=nedyn.lecture_arm(), columns={key: "eff*"})
+
+
+@pytest.mark.parametrize("table, message", [
+    ({"joint1": 2.0, "jiont2": 2.0},
+     "k.toml: no joint 'jiont2' in the log (did you mean joint2? joints: joint1, joint2)"),
+    ({"joint1": 2.0, "elbow": 2.0}, "k.toml: no joint 'elbow' in the log (joints: joint1, joint2)"),
+    ({"joint1": 2.0, "joint2": {"torque_constant": 0.1, "gear_ration": 50}},
+     "k.toml: joint2: did you mean gear_ratio? expected torque_constant = N m/A (and gear_ratio = ...), got "),
+    ({"joint1": 2.0, "joint2": {"torque_constant": 0.1, "zzz": 50}},
+     "k.toml: joint2: expected torque_constant = N m/A (and gear_ratio = ...), got torque_constant, zzz"),
+])
+def test_an_unknown_key_of_a_torque_constant_file_names_the_nearest(table, message, tmp_path):
+    from nedyn.logs.torques import torque_constants
+
+    lines = [f"{k} = {v}" for k, v in table.items() if not isinstance(v, dict)]
+    lines += [f"[{k}]\n" + "".join(f"{a} = {b}\n" for a, b in v.items())
+              for k, v in table.items() if isinstance(v, dict)]
+    with pytest.raises(nedyn.DataFileError, match=re.escape(message)):
+        torque_constants(_write(tmp_path, "k.toml", "\n".join(lines) + "\n"), ["joint1", "joint2"])

@@ -27,6 +27,7 @@ from typing import Any
 
 import numpy as np
 
+from nedyn.checks import did_you_mean
 from nedyn.errors import DataFileError
 
 TORQUE_SOURCES = ("measured", "current", "model")
@@ -81,7 +82,8 @@ def _joint_value(value: Any, where: str) -> float:
     if isinstance(value, Mapping):
         unknown = sorted(set(value) - {"torque_constant", "gear_ratio"})
         if unknown or "torque_constant" not in value:
-            raise DataFileError(f"{where}: expected torque_constant = N m/A (and gear_ratio = ...), got "
+            guess = did_you_mean(str(unknown[0]), ("torque_constant", "gear_ratio")) if unknown else ""
+            raise DataFileError(f"{where}: {guess}expected torque_constant = N m/A (and gear_ratio = ...), got "
                                 f"{', '.join(map(str, value)) or 'nothing'}")
         return _joint_value(value["torque_constant"], where) * _joint_value(value.get("gear_ratio", 1.0), where)
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
@@ -121,7 +123,8 @@ def torque_constants(spec: float | Sequence[float] | Mapping[str, Any] | str | o
 def _from_mapping(table: Mapping[str, Any], names: list[str], where: str) -> np.ndarray:
     unknown = sorted(set(table) - set(names))
     if unknown:
-        raise DataFileError(f"{where}: no joint {unknown[0]!r} in the log (joints: {', '.join(names)})")
+        raise DataFileError(f"{where}: no joint {unknown[0]!r} in the log ({did_you_mean(unknown[0], names)}"
+                            f"joints: {', '.join(names)})")
     missing = [n for n in names if n not in table]
     if missing:
         raise DataFileError(f"{where}: no torque constant for joint {missing[0]!r}")
