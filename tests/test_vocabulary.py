@@ -326,3 +326,78 @@ def test_an_unknown_key_of_a_torque_constant_file_names_the_nearest(table, messa
               for k, v in table.items() if isinstance(v, dict)]
     with pytest.raises(nedyn.DataFileError, match=re.escape(message)):
         torque_constants(_write(tmp_path, "k.toml", "\n".join(lines) + "\n"), ["joint1", "joint2"])
+
+
+# --- CHANGELOG.md's 0.1.0 section: the vocabulary as the code has it --------------------------------------------
+def _release_section():
+    path = os.path.join(os.path.dirname(__file__), "..", "CHANGELOG.md")
+    with open(path, encoding="utf-8") as fh:
+        text = fh.read()
+    section = text[text.index("## [0.1.0]"):]
+    return " ".join(section.split())            # wrapped lines joined: a signature may span two
+
+
+def _parameters(obj):
+    """``a, b, *, c`` as the section writes a signature (self and the like left out)."""
+    import inspect
+
+    words, starred = [], False
+    for p in inspect.signature(obj).parameters.values():
+        if p.kind is p.VAR_POSITIONAL:
+            words.append(f"*{p.name}")
+            starred = True
+        elif p.kind is p.VAR_KEYWORD:
+            words.append(f"**{p.name}")
+        else:
+            if p.kind is p.KEYWORD_ONLY and not starred:
+                words.append("*")
+                starred = True
+            words.append(p.name)
+    return ", ".join(words)
+
+
+def test_the_release_section_names_every_public_name_with_its_arguments():
+    section = _release_section()
+    for name in nedyn.__all__:
+        obj = getattr(nedyn, name)
+        assert f"`{name}" in section, f"CHANGELOG.md's 0.1.0 section does not name nedyn.{name}"
+        if not isinstance(obj, type) or f"`{name}(" in section:     # a record may be named without arguments
+            assert f"`{name}({_parameters(obj)})`" in section, f"nedyn.{name}({_parameters(obj)}) differs"
+    for method in ("with_payload", "attachment", "frame", "locked", "with_joint_params", "replace"):
+        assert f"`{method}({_parameters(getattr(nedyn.Robot, method)).removeprefix('self, ')})`" in section
+
+
+def test_the_release_section_lists_every_command_with_its_options():
+    import argparse
+
+    section = _release_section()
+    sub = next(a for a in build_parser()._actions if a.dest == "command")
+    for name, command in sub.choices.items():
+        entry = re.search(rf"- `nedyn {name}( [A-Z]+)?`: (.*?)(?= - `nedyn |### )", section)
+        assert entry, f"CHANGELOG.md's 0.1.0 section has no entry for nedyn {name}"
+        listed = re.findall(r"`(--[a-z0-9-]+)`", entry.group(2))
+        options = [a.option_strings[-1] for a in command._actions
+                   if a.option_strings and a.help is not argparse.SUPPRESS and a.dest != "help"]
+        assert listed == options, f"nedyn {name}"
+
+
+def test_the_release_section_lists_the_keys_every_reader_takes():
+    from nedyn.design.ratings import KEYS
+    from nedyn.model.builders import PARAMS_2R
+    from nedyn.model.dh_files import _LINK_KEYS, _TOP_KEYS
+    from nedyn.model.specs import PAYLOAD_KEYS
+
+    section = _release_section()
+
+    def entry(start):
+        return re.search(rf"- {re.escape(start)}(.*?)(?= - |### |$)", section).group(1)
+
+    dh = entry("DH table, top level:")
+    top, links = dh.split("each of `links`:")
+    assert set(re.findall(r"`(\w+)`", top)) == _TOP_KEYS and set(re.findall(r"`(\w+)`", links)) == _LINK_KEYS
+    assert re.findall(r"`(\w+)`", entry("payload spec").split("):")[1]) == list(PAYLOAD_KEYS)
+    assert " ".join(PARAMS_2R) in entry("ROBOT:")
+    ratings = entry("ratings")
+    for group, keys in KEYS.items():
+        listed = ratings.split(f"`[JOINT.{group}]`")[1].split("`[JOINT.")[0]
+        assert re.findall(r"`(\w+)`", listed) == list(keys), group
