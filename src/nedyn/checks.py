@@ -4,8 +4,9 @@ Each returns the value as a plain ``float`` or ``int`` or raises ``ValueError`` 
 argument and the rule.  Booleans and strings are never numbers (``True`` is not 1 s, and
 ``"2"`` is not 2 samples), and NaN fails every comparison, so it is refused everywhere.
 
-:func:`did_you_mean` is the hint of every reader's "unknown key" error (ratings files, DH tables,
-payload and robot specs): the nearest known key, found one way for all of them.
+:func:`did_you_mean` is the hint of every reader's "unknown key" error (DH tables, payload, robot
+and wrench specs, ratings, torque-constant files, log columns): the nearest known key, found one
+way for all of them.
 """
 
 from __future__ import annotations
