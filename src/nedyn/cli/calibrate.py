@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from nedyn import checks
-from nedyn.cli.common import PAYLOAD_HELP, ROBOT_HELP, CLIError, check_folder, option, renamed_option, robot_from_args
+from nedyn.cli.common import PAYLOAD_HELP, ROBOT_HELP, CLIError, check_folder, option, robot_from_args
 from nedyn.cli.staging import staged
 from nedyn.errors import ModelError
 from nedyn.io import atomic_write, check_writable, save_figure, write_csv
@@ -137,8 +137,6 @@ def add_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--duration", type=float, default=10.0, help="--simulate: excitation length in s (default 10)")
     p.add_argument("--rate", type=float, default=500.0, help="--simulate: sampling rate in Hz (default 500)")
     p.add_argument("--seed", type=int, default=0, help="--simulate: seed of the excitation and the noise")
-    renamed_option(p, "--link", "--frame", "nedyn calibrate")
-    renamed_option(p, "--angles", "--degrees", "nedyn calibrate")
 
 
 def parse_columns(text: str | None) -> dict[str, str] | None:

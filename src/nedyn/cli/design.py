@@ -17,6 +17,7 @@ import threading
 
 import numpy as np
 
+from nedyn.checks import did_you_mean
 from nedyn.cli.common import PAYLOAD_HELP, CLIError, parse_vector, read_motion, robot_from_args
 from nedyn.cli.staging import staged
 from nedyn.errors import DataFileError, excerpt
@@ -107,7 +108,8 @@ def _fields(text):
         if "=" in token:
             key, token = (s.strip() for s in token.split("=", 1))
             if key not in WRENCH_KEYS:
-                raise CLIError(f"--wrench {text}: unknown key {key!r} (expected {', '.join(WRENCH_KEYS)})")
+                raise CLIError(f"--wrench {text}: unknown key {key!r} ({did_you_mean(key, WRENCH_KEYS)}"
+                               f"expected {', '.join(WRENCH_KEYS)})")
             if key in fields:
                 raise CLIError(f"--wrench {text}: {key} given twice")
             fields[key] = []

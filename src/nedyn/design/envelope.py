@@ -36,7 +36,6 @@ from nedyn.dynamics.components import joint_offsets
 from nedyn.dynamics.reduction import independent_only
 from nedyn.errors import ModelError
 from nedyn.io import Tabular
-from nedyn.renamed import refuses
 
 if TYPE_CHECKING:
     import os
@@ -241,7 +240,6 @@ def _options(samples, max_samples, chunk_size, keep, seed, rtol):
             float(rtol))
 
 
-@refuses(starts="keep")
 def load_envelope(robot: Robot, samples: float = 10 ** 6, qd_max: ArrayLike | None = None,
                   qdd_max: ArrayLike | None = None, q_range: ArrayLike | None = None,
                   payload: Any = None, f_ext: ArrayLike | None = None, offset: ArrayLike = 0.0,
