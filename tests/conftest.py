@@ -75,3 +75,68 @@ def generated_kernels_cache(tmp_path_factory):
         os.environ.pop("NEDYN_CACHE_DIR", None)
     else:
         os.environ["NEDYN_CACHE_DIR"] = old
+
+
+# --- the `slow` marker ---------------------------------------------------------------------------
+# `pytest -m "not slow"` is the quick local run (README); plain `pytest` runs everything.  The tests
+# that took 2 s of CPU or more (each test timed in a full run on the 2-core machine) are named here,
+# by file name (wherever the file sits under tests/) and test function name, or EVERY for all tests
+# of a file, so a file can move between folders without losing its marks; tests/test_slow_marks.py
+# fails on a name here that no longer names a test.
+EVERY = "every test of the file"
+SLOW: dict[str, str | tuple[str, ...]] = {
+    # the envelope's sweeps and Dask
+    "test_envelope.py": ("test_on_a_six_joint_arm_two_seeds_agree_and_more_samples_never_lower_a_worst_value",),
+    "test_envelope_dask.py": EVERY,
+    "test_examples_design.py": EVERY,
+    "test_cli_design.py": ("test_size_writes_parsable_outputs_and_exits_by_the_ratings",),
+    # compiling: specialised kernels, the exported C, numba's cache in fresh processes, many signatures
+    "test_generated.py": ("test_every_quantity_equals_the_generic_kernels",
+                          "test_random_robots_equal_the_generic_kernels",
+                          "test_the_envelope_and_identification_run_the_specialised_kernels",
+                          "test_two_processes_generating_at_once_and_a_third_loading"),
+    "test_c.py": EVERY,
+    "test_cache.py": EVERY,
+    "test_derivatives_api.py": ("test_shapes_broadcast_and_views",),
+    "test_inputs.py": ("test_more_dimensions_than_numpy_broadcasts_are_named",),
+    "test_no_code_from_input.py": ("test_names_from_files_do_not_run_in_generated_python",),
+    # the command line end to end, in fresh processes (signals, GIFs, calibrations from logs and bags)
+    "test_cli.py": ("test_lecture_csv_agrees_with_the_library", "test_lecture_writes_files_and_refuses_to_overwrite"),
+    "test_cli_arm.py": ("test_lecture_for_the_students_arm_and_payload",),
+    "test_cli_processes.py": ("test_a_signal_during_the_gif_leaves_nothing_and_the_rerun_needs_no_force",
+                              "test_sigkill_leaves_only_a_hidden_folder_that_the_rerun_ignores_and_removes"),
+    "test_cli_simulate.py": ("test_control_prints_peak_error_and_payload_makes_it_worse",),
+    "test_tracking_animation.py": ("test_planar_gif",),
+    "test_cli_calibrate.py": ("test_simulated_experiment",),
+    "test_cli_calibrate_align.py": ("test_an_unloaded_run_recorded_apart_is_aligned",),
+    "test_cli_calibrate_logs.py": ("test_a_log_in_degrees_exits_2_naming_the_joint",
+                                   "test_unmodelled_friction_exits_3_and_friction_clears_it"),
+    "test_cli_load_text.py": ("test_model_payload_from_any_vendors_file",),
+    "test_cli_locked_bag.py": ("test_the_arm_only_bag_calibrates_with_the_fingers_locked",),
+    # payload identification over long logs and Monte Carlo
+    "test_payload.py": ("test_clean_case", "test_motion_that_does_not_excite_names_the_joints",
+                        "test_positions_only_matches_given_rates"),
+    "test_payload_logs.py": ("test_ros2_bag_with_shuffled_joints_equals_the_csv",),
+    "test_torque_sources.py": ("test_the_default_recording_is_refused_for_its_model_torque",
+                               "test_the_sign_off_report"),
+    "test_ft.py": ("test_a_bag_with_a_wrench_topic_and_an_rtde_file_with_actual_tcp_force", "test_ur5_wrist_sensor"),
+    "test_guards.py": ("test_unmodelled_friction_is_flagged_and_its_std_covers_the_error",),
+    "test_load_std.py": ("test_std_in_the_controllers_units_matches_a_monte_carlo",),
+    # symbolic derivations and their LaTeX
+    "test_christoffel.py": ("test_numeric_c_is_the_symbolic_christoffel_matrix", "test_the_torque_split_is_read_off_c"),
+    "test_codegen.py": ("test_puma_function_and_python_source",),
+    "test_parse.py": ("test_cli_check_with_hostile_text_exits_2_and_runs_nothing",),
+    "test_printing.py": ("test_every_latex_line_typesets",),
+    "test_robots.py": ("test_both_agree_with_inverse_dynamics",),
+    # the README's blocks, the notebook, mypy on a user's file
+    "test_readme.py": ("test_every_python_block_runs",),
+    "test_notebook.py": ("test_runs_top_to_bottom",),
+    "test_stub.py": ("test_mypy_reads_the_lazy_names_with_their_home_types",),
+}
+
+
+def pytest_collection_modifyitems(config, items):
+    for item in items:
+        names = SLOW.get(item.path.name)
+        if names == EVERY or (names is not None and getattr(item, "originalname", item.name) in names):
+            item.add_marker(pytest.mark.slow)
