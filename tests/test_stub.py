@@ -17,8 +17,6 @@ import sys
 import tomllib
 from fnmatch import fnmatch
 
-import pytest
-
 import nedyn
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
@@ -93,7 +91,6 @@ nedyn.inverse_dynamic(robot, np.zeros(2), np.zeros(2), np.zeros(2))
 def test_mypy_reads_the_lazy_names_with_their_home_types(tmp_path):
     """A user's file checked by mypy against this checkout's sources: the lazy names carry their home
     modules' types, a wrong argument type and a misspelt name are reported."""
-    pytest.importorskip("mypy")
     user = tmp_path / "user.py"
     user.write_text(USER_CODE, encoding="utf-8")
     env = dict(os.environ, MYPYPATH=str(PACKAGE.parent))    # this checkout's nedyn, not an installed one
