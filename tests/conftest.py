@@ -79,7 +79,8 @@ def generated_kernels_cache(tmp_path_factory):
 
 # --- the `slow` marker ---------------------------------------------------------------------------
 # `pytest -m "not slow"` is the quick local run (README); plain `pytest` runs everything.  The tests
-# that took 2 s of CPU or more (each test timed in a full run on the 2-core machine) are named here,
+# that took 2 s of CPU or more (each test timed in a full run and in the quick run that followed, on
+# the 2-core machine; marking one moves the first compile of a kernel onto another) are named here,
 # by file name (wherever the file sits under tests/) and test function name, or EVERY for all tests
 # of a file, so a file can move between folders without losing its marks; tests/test_slow_marks.py
 # fails on a name here that no longer names a test.
@@ -92,6 +93,7 @@ SLOW: dict[str, str | tuple[str, ...]] = {
     "test_cli_design.py": ("test_size_writes_parsable_outputs_and_exits_by_the_ratings",),
     # compiling: specialised kernels, the exported C, numba's cache in fresh processes, many signatures
     "test_generated.py": ("test_every_quantity_equals_the_generic_kernels",
+                          "test_friction_armature_payload_and_external_wrenches_are_kept",
                           "test_random_robots_equal_the_generic_kernels",
                           "test_the_envelope_and_identification_run_the_specialised_kernels",
                           "test_two_processes_generating_at_once_and_a_third_loading"),
@@ -105,29 +107,35 @@ SLOW: dict[str, str | tuple[str, ...]] = {
     "test_cli_arm.py": ("test_lecture_for_the_students_arm_and_payload",),
     "test_cli_processes.py": ("test_a_signal_during_the_gif_leaves_nothing_and_the_rerun_needs_no_force",
                               "test_sigkill_leaves_only_a_hidden_folder_that_the_rerun_ignores_and_removes"),
-    "test_cli_simulate.py": ("test_control_prints_peak_error_and_payload_makes_it_worse",),
+    "test_cli_simulate.py": ("test_control_prints_peak_error_and_payload_makes_it_worse", "test_control_writes_a_gif"),
     "test_tracking_animation.py": ("test_planar_gif",),
-    "test_cli_calibrate.py": ("test_simulated_experiment",),
-    "test_cli_calibrate_align.py": ("test_an_unloaded_run_recorded_apart_is_aligned",),
+    "test_cli_calibrate.py": ("test_simulated_experiment", "test_log_with_rates"),
+    "test_cli_calibrate_align.py": EVERY,
     "test_cli_calibrate_logs.py": ("test_a_log_in_degrees_exits_2_naming_the_joint",
                                    "test_unmodelled_friction_exits_3_and_friction_clears_it"),
     "test_cli_load_text.py": ("test_model_payload_from_any_vendors_file",),
     "test_cli_locked_bag.py": ("test_the_arm_only_bag_calibrates_with_the_fingers_locked",),
     # payload identification over long logs and Monte Carlo
     "test_payload.py": ("test_clean_case", "test_motion_that_does_not_excite_names_the_joints",
-                        "test_positions_only_matches_given_rates"),
+                        "test_positions_only_matches_given_rates", "test_realistic_case", "test_validation_and_report"),
     "test_payload_logs.py": ("test_ros2_bag_with_shuffled_joints_equals_the_csv",),
     "test_torque_sources.py": ("test_the_default_recording_is_refused_for_its_model_torque",
-                               "test_the_sign_off_report"),
-    "test_ft.py": ("test_a_bag_with_a_wrench_topic_and_an_rtde_file_with_actual_tcp_force", "test_ur5_wrist_sensor"),
-    "test_guards.py": ("test_unmodelled_friction_is_flagged_and_its_std_covers_the_error",),
-    "test_load_std.py": ("test_std_in_the_controllers_units_matches_a_monte_carlo",),
+                               "test_the_sign_off_report", "test_motor_currents_with_torque_constants",
+                               "test_the_model_torque_knowingly_is_flagged"),
+    "test_ft.py": ("test_a_bag_with_a_wrench_topic_and_an_rtde_file_with_actual_tcp_force", "test_ur5_wrist_sensor",
+                   "test_orientation_and_position_instead_of_the_robot",
+                   "test_panda_wrist_sensor_with_the_fingers_locked"),
+    "test_guards.py": ("test_unmodelled_friction_is_flagged_and_its_std_covers_the_error",
+                       "test_friction_identified_jointly_clears_the_flag"),
+    "test_load_std.py": EVERY,
+    # the lecture's control section end to end
+    "test_control_section.py": ("test_lecture_section",),
     # symbolic derivations and their LaTeX
     "test_christoffel.py": ("test_numeric_c_is_the_symbolic_christoffel_matrix", "test_the_torque_split_is_read_off_c"),
     "test_codegen.py": ("test_puma_function_and_python_source",),
     "test_parse.py": ("test_cli_check_with_hostile_text_exits_2_and_runs_nothing",),
     "test_printing.py": ("test_every_latex_line_typesets",),
-    "test_robots.py": ("test_both_agree_with_inverse_dynamics",),
+    "test_robots.py": ("test_both_agree_with_inverse_dynamics", "test_numeric_urdf_arm_matches_inverse_dynamics"),
     # the README's blocks, the notebook, mypy on a user's file
     "test_readme.py": ("test_every_python_block_runs",),
     "test_notebook.py": ("test_runs_top_to_bottom",),
