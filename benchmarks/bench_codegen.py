@@ -29,7 +29,7 @@ from common import ratio_row, robots_dir, spread
 from numba import njit
 
 import nedyn
-from nedyn.kernels import tracing
+from nedyn.unrolled import tracing
 
 URDFS = {"ur5": "ur_description/urdf/ur5_robot.urdf", "panda": "panda_description/urdf/panda.urdf",
          "talos": "talos_data/robots/talos_reduced.urdf"}

@@ -282,7 +282,7 @@ case("dynamics-huge-broadcast")(lambda tmp: nedyn.inverse_dynamics(nedyn.planar_
 case("specialize-large-snap")(lambda tmp: nedyn.specialize(nedyn.planar_2r(), snap=0.5))
 def _specialize_with_cache(tmp, make):
     """specialize with NEDYN_CACHE_DIR at ``make(tmp, key)``, nothing of the robot's kernels in memory."""
-    from nedyn.kernels import generated
+    from nedyn.unrolled import generated
 
     arm = nedyn.planar_2r(m1=3.5)
     key = generated.content_key(arm.compiled.array, 1e-12)

@@ -144,7 +144,7 @@ def test_names_from_files_never_become_c(source, tmp_path):
         assert _exported(eom_obj) == {"tau"}, payload
         files = nedyn.codegen(robot, "c", prefix="arm")
         obj = _compile(folder, files, "arm.c")
-        assert _exported(obj) == {f"arm_{f}" for f in nedyn.export.FUNCTIONS}, payload
+        assert _exported(obj) == {f"arm_{f}" for f in nedyn.unrolled.codegen.FUNCTIONS}, payload
         header = files["arm.h"]
         assert c_literal(payload) in header        # the name is there, quoted
 

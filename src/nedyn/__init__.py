@@ -46,18 +46,18 @@ _EXPORTS = {
     ".logs.log": ("Log",),
     ".logs.read": ("read_log",),
     ".kernels.runner": ("get_num_threads", "set_num_threads"),
-    ".kernels.generated": ("specialize",),
+    ".unrolled.generated": ("specialize",),
     ".simulation": ("ComputedTorque", "LinearQuadratic", "PDGravity", "SimulationResult", "quintic", "simulate",
                     "spline", "torque_profile"),
     ".identification": ("BaseParameters", "FourierTrajectory", "IdentificationWarning", "LoadData", "PayloadEstimate",
                         "StaticEstimate", "base_parameters", "excitation_trajectory", "identify_payload",
                         "identify_payload_ft", "identify_payload_static", "inertial_parameters", "load_data_inertia",
                         "parse_load_data", "regressor", "static_poses"),
-    ".export": ("codegen",),
+    ".unrolled.codegen": ("codegen",),
 }
 _WHERE = {name: module for module, names in _EXPORTS.items() for name in names}
-_SUBPACKAGES = ("model", "kernels", "dynamics", "logs", "design", "identification", "simulation", "symbolic",
-                "export", "plotting", "lecture", "cli")
+_SUBPACKAGES = ("model", "kernels", "unrolled", "dynamics", "logs", "design", "identification", "simulation",
+                "symbolic", "plotting", "lecture", "cli")
 
 __all__ = sorted(_WHERE)
 

@@ -48,7 +48,7 @@ from nedyn.kernels.spec import KernelSpec
 from nedyn.model.robot import Robot
 
 if TYPE_CHECKING:
-    from nedyn.kernels.generated import GeneratedKernels
+    from nedyn.unrolled.generated import GeneratedKernels
     from nedyn.model.compiled import CompiledModel
 
 _SLOTS = itertools.count()      # one number per Kernel: its key in a specialised robot's ``calls``

@@ -51,7 +51,7 @@ class Robot:
 
     Attributes
     ----------
-    generated : nedyn.kernels.generated.GeneratedKernels or None
+    generated : nedyn.unrolled.generated.GeneratedKernels or None
         The kernels generated for this model when the robot comes from :func:`nedyn.specialize`
         (the dynamics functions then run them); None otherwise, and for every copy (``replace``).
     """

@@ -5,9 +5,9 @@ One scratch array ``x`` of ``rows * LANES`` doubles holds, for every lane (sampl
 (scattered from it), one status per lane, the sines and cosines of the joint angles, and every
 computed value that one stretch of statements hands to a later one.  The statements are cut, in
 program order, into stretches of at most ``SEGMENT`` operations; each stretch runs as one loop over
-the lanes (:func:`nedyn.kernels.emit.lanes`).  Rows of values whose last use has passed are reused.
+the lanes (:func:`nedyn.unrolled.llvm.lanes`).  Rows of values whose last use has passed are reused.
 
-The module that calls the code (:mod:`nedyn.kernels.generated`) and the code generation both
+The module that calls the code (:mod:`nedyn.unrolled.generated`) and the code generation both
 compute this layout from the same Listing, so they agree on every row.
 """
 
@@ -15,10 +15,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from nedyn.kernels.program import Listing, Ref
+from nedyn.unrolled.program import Listing, Ref
 
 __all__ = ["LANES", "SEGMENT", "Layout", "layout"]
-from nedyn.kernels.blocks import LANES
+from nedyn.unrolled.blocks import LANES
 
 SEGMENT = 160       # operations per loop over the lanes: enough to amortise the loads, small enough to vectorise
 

@@ -2,11 +2,11 @@
 
 Each program comes from running an entry point of :mod:`nedyn.kernels.rne` or
 :mod:`nedyn.kernels.crba` -- its Python source, with the per-body steps and passes that numba
-compiles for the generic kernels -- on :class:`~nedyn.kernels.program.Value` inputs, over the
+compiles for the generic kernels -- on :class:`~nedyn.unrolled.program.Value` inputs, over the
 robot's model array.  The loops over bodies run here, once, in Python, so the program is the
 recursion unrolled, one body after the other (linear in the number of bodies); the joint kinds,
 fixed transforms, axes, inertias, friction and gravity are numbers at this point, so everything
-that depends on them alone is folded (:mod:`nedyn.kernels.program`).  The recursion is not
+that depends on them alone is folded (:mod:`nedyn.unrolled.program`).  The recursion is not
 written a second time.
 
 What the traced source needs that floats would have given: the workspaces are object arrays
@@ -19,7 +19,7 @@ The snap tolerance: entries of the fixed rotations and of the joint axes within 
 1 or -1 are set to exactly that before tracing, so that URDF rotations such as rpy = (pi/2, 0, 0)
 (whose entries are 6e-17 and 1 - 1e-16) fold like the exact rotation they stand for.  Each snapped
 entry moves by at most ``snap``, which changes a result by at most about ``snap`` times the
-largest term it sums (bounded in ``tests/kernels/test_generated.py``).
+largest term it sums (bounded in ``tests/unrolled/test_generated.py``).
 """
 
 from __future__ import annotations
@@ -33,7 +33,7 @@ import numpy as np
 from numba.core.dispatcher import Dispatcher
 
 from nedyn.kernels import crba, rne, rne_lanes
-from nedyn.kernels.program import Listing, Operand, Program, Value, _sign
+from nedyn.unrolled.program import Listing, Operand, Program, Value, _sign
 from nedyn.model.compiled import COLUMNS, PRISMATIC
 
 STATES = ("q", "qd", "qdd")

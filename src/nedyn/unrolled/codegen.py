@@ -2,7 +2,7 @@
 
 :func:`codegen` returns the files' text; ``nedyn codegen ROBOT --lang c --out DIR`` writes them
 (:mod:`nedyn.cli.codegen`).  The programs are the ones :func:`nedyn.specialize` runs in numba
-(docs/architecture.md, "Generated kernels"); :mod:`nedyn.export.c` prints them as C99.
+(docs/architecture.md, "Generated kernels"); :mod:`nedyn.unrolled.c` prints them as C99.
 """
 
 from __future__ import annotations
@@ -10,7 +10,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
-from nedyn.export.names import FUNCTIONS, LANGUAGES
+from nedyn.unrolled.c_names import FUNCTIONS, LANGUAGES
 
 if TYPE_CHECKING:
     from nedyn.model.robot import Robot
@@ -53,8 +53,8 @@ def codegen(robot: Robot, language: str = "c", prefix: str | None = None, functi
     dict of str to str
     """
     # the tracer loads the kernels (numba): not at import
-    from nedyn.export.c import c_sources
-    from nedyn.kernels.generated import check_snap
+    from nedyn.unrolled.c import c_sources
+    from nedyn.unrolled.generated import check_snap
 
     if language not in LANGUAGES:
         raise ValueError(f"language: expected one of {', '.join(LANGUAGES)}, got {language!r}")

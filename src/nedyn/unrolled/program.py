@@ -1,7 +1,7 @@
 """Straight-line programs over scalars: the intermediate form of the generated kernels.
 
 A :class:`Program` records arithmetic on :class:`Value` objects -- placeholders for the numbers a
-kernel reads at run time (``q[3]``) and everything computed from them.  :mod:`nedyn.kernels.tracing`
+kernel reads at run time (``q[3]``) and everything computed from them.  :mod:`nedyn.unrolled.tracing`
 builds one by running nedyn's own kernel source on Values instead of floats, so each operation of
 the recursion becomes at most one assignment of a scalar temporary.  On the way:
 

@@ -1,6 +1,6 @@
 """A program as numba-compatible Python, and back: the form the generated module stores.
 
-:func:`python_function` prints a :class:`~nedyn.kernels.program.Listing` as a plain Python
+:func:`python_function` prints a :class:`~nedyn.unrolled.program.Listing` as a plain Python
 function of 1-D arrays (multi-dimensional outputs flat, row-major), one assignment per temporary::
 
     def inverse_dynamics(q, qd, qdd, tau):
@@ -13,7 +13,7 @@ function of 1-D arrays (multi-dimensional outputs flat, row-major), one assignme
         return 0
 
 It runs as it stands under Python or ``numba.njit`` (with ``cos, sin, sqrt, isfinite`` from math and
-``sign`` from numpy); nedyn compiles it through LLVM instead (:mod:`nedyn.kernels.emit`), after
+``sign`` from numpy); nedyn compiles it through LLVM instead (:mod:`nedyn.unrolled.llvm`), after
 :func:`read_function` has read it back into a Listing: what is compiled is what the file says.
 The status it returns: 2 when an assumption (``if not a > b``) fails, 1 for a non-finite checked
 value, else 0.
@@ -24,7 +24,7 @@ from __future__ import annotations
 import ast
 import math
 
-from nedyn.kernels.program import BINARY, UNARY, Listing, Ref
+from nedyn.unrolled.program import BINARY, UNARY, Listing, Ref
 
 _OPERATORS = {"add": "+", "sub": "-", "mul": "*", "div": "/"}
 _CALLS = {"cos", "sin", "sqrt", "abs", "sign", "max"}

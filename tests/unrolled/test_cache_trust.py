@@ -18,7 +18,7 @@ import pytest
 
 import nedyn
 from nedyn import CacheWarning
-from nedyn.kernels import cache_files, generated
+from nedyn.unrolled import cache_files, generated
 
 ARM = nedyn.planar_2r(m1=2.5, m2=1.25, l1=0.9, l2=0.7)
 KEY = generated.content_key(ARM.compiled.array, 1e-12)

@@ -22,8 +22,8 @@ from specialised import close, compare_everything, random_robot, random_tree, st
 
 import nedyn
 from nedyn import Body, DHLink, Robot
-from nedyn.kernels import generated, tracing
-from nedyn.kernels.source import python_function, read_function
+from nedyn.unrolled import generated, tracing
+from nedyn.unrolled.python_source import python_function, read_function
 
 
 @pytest.mark.parametrize("name", GENERATED_URDFS)

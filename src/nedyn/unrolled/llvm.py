@@ -1,7 +1,7 @@
 """LLVM for a generated program: the bodies of the generated module's numba intrinsics.
 
-The generated module (:mod:`nedyn.kernels.generated`) stores each program as a plain Python
-function (:mod:`nedyn.kernels.source`) and declares numba intrinsics whose code generation is
+The generated module (:mod:`nedyn.unrolled.generated`) stores each program as a plain Python
+function (:mod:`nedyn.unrolled.python_source`) and declares numba intrinsics whose code generation is
 :func:`single` or :func:`lanes` here: they read the function back and emit one LLVM instruction
 per statement into the numba entry point that calls them.  Why not let numba compile the Python
 function itself: numba's typing and lowering take about 5 ms per statement (a 1,000-statement
@@ -17,7 +17,7 @@ because libm's calls cannot be vectorised; beyond that limit (and for NaN and in
 arrays: every value that crosses from one stretch of statements to another lives in a row of one
 scratch array ``x`` (``x[row * LANES + lane]``), and each stretch is one loop over the lanes whose
 body is plain arithmetic on loads and stores at constant offsets -- which LLVM's loop vectoriser
-turns into packed SIMD (checked in ``tests/kernels/test_generated.py``; see docs/architecture.md).
+turns into packed SIMD (checked in ``tests/unrolled/test_generated.py``; see docs/architecture.md).
 """
 
 from __future__ import annotations
@@ -31,9 +31,9 @@ from llvmlite import ir
 from numba.core import cgutils
 
 from nedyn.kernels.common import FASTMATH, NONFINITE, OK, SINGULAR
-from nedyn.kernels.layout import LANES, Layout, layout
-from nedyn.kernels.program import Listing, Ref
-from nedyn.kernels.source import read_function
+from nedyn.unrolled.layout import LANES, Layout, layout
+from nedyn.unrolled.program import Listing, Ref
+from nedyn.unrolled.python_source import read_function
 
 DOUBLE, INT64 = ir.DoubleType(), ir.IntType(64)
 FLAGS = tuple(sorted(FASTMATH))
@@ -241,7 +241,7 @@ def _segment(builder: ir.IRBuilder, x: ir.Value, listing: Listing, plan: Layout,
 def lanes(function: Callable[..., Any], uniform: tuple[str, ...] = (), rows: int | None = None
           ) -> Callable[..., ir.Value]:
     """Code generation of an intrinsic ``(x, *uniform arrays) -> int64`` running ``function``'s program on the
-    LANES samples of ``x`` (rows of :func:`nedyn.kernels.layout.layout`; ``rows`` the count the module assumed)."""
+    LANES samples of ``x`` (rows of :func:`nedyn.unrolled.layout.layout`; ``rows`` the count the module assumed)."""
     def codegen(context: Any, builder: ir.IRBuilder, signature: Any, args: Sequence[ir.Value]) -> ir.Value:
         listing = read(function, uniform)
         plan = layout(listing)

@@ -1,7 +1,7 @@
 """What a generated batch kernel does around its program: samples in and out of the lane rows.
 
-A generated block function (:mod:`nedyn.kernels.generated`) runs its chunk ``LANES`` samples at a
-time through one scratch array ``x`` laid out by :mod:`nedyn.kernels.layout`: :func:`gather` copies
+A generated block function (:mod:`nedyn.unrolled.generated`) runs its chunk ``LANES`` samples at a
+time through one scratch array ``x`` laid out by :mod:`nedyn.unrolled.layout`: :func:`gather` copies
 the states into their rows (a short last block repeats sample ``stop - 1``), the program runs,
 :func:`lane_status` finds the first failing sample, and :func:`scatter` (or, for the workspace
 envelope, :func:`reduce_worst`) takes the results out.  These are the same for every robot, so they

@@ -8,12 +8,12 @@ envelope's worst loads).  The dynamics wrappers look it up (:class:`nedyn.dynami
 and run the generated entry points with the same arguments as the generic ones; every other
 kernel (external wrenches, kinematics, Coriolis, regressor) stays generic.
 
-Generation (:mod:`nedyn.kernels.tracing`, :mod:`nedyn.kernels.template`) takes tenths of a second;
+Generation (:mod:`nedyn.unrolled.tracing`, :mod:`nedyn.unrolled.template`) takes tenths of a second;
 the module is written once into the cache folder (:func:`cache_dir`) as ``g_<key>.py``, where
 the key hashes the model array, the snap tolerance and the generator (its version, the sources of
 the modules that generate, compile and store it, numba's and llvmlite's versions).  A generated
 module runs as the user who imports it, so the cache is trusted only when it is nedyn's
-(:mod:`nedyn.kernels.cache_files` keeps the rules): the folder, and each parent nedyn creates, is
+(:mod:`nedyn.unrolled.cache_files` keeps the rules): the folder, and each parent nedyn creates, is
 made 0700 whatever the umask, and one another user owns or group or others may write is not used;
 each module is a 0600 file whose first line carries its key and the SHA-256 of the rest, read
 without following a link, checked (a regular file of this user, that key, that hash) and executed
@@ -50,15 +50,17 @@ import numpy as np
 
 from nedyn.checks import non_negative
 from nedyn.errors import CacheWarning
-from nedyn.kernels import cache_files, crba, rne_lanes
+from nedyn.kernels import crba, rne_lanes
+from nedyn.unrolled import cache_files
 from nedyn.kernels.spec import KernelSpec
 
 if TYPE_CHECKING:
     from nedyn.model.robot import Robot
 
 GENERATOR = 3       # the generated text's meaning; the sources below are hashed into the key as well
-_SOURCES = ("program", "tracing", "source", "template", "layout", "emit", "blocks", "generated", "rne", "rne_lanes",
-            "crba", "vec3", "common", "spec", "cache_files")
+_SOURCES = ("unrolled/program", "unrolled/tracing", "unrolled/python_source", "unrolled/template", "unrolled/layout",
+            "unrolled/llvm", "unrolled/blocks", "unrolled/generated", "kernels/rne", "kernels/rne_lanes", "kernels/crba",
+            "kernels/vec3", "kernels/common", "kernels/spec", "unrolled/cache_files")
 _LOCK = threading.Lock()
 _LOADED: dict[str, GeneratedKernels] = {}
 
@@ -83,7 +85,7 @@ def generator_digest() -> str:
     import numba
 
     digest = hashlib.sha256(f"{GENERATOR} {numba.__version__} {llvmlite.__version__}".encode())
-    here = pathlib.Path(__file__).parent
+    here = pathlib.Path(__file__).parent.parent
     for name in _SOURCES:
         digest.update((here / f"{name}.py").read_bytes())
     return digest.hexdigest()
@@ -98,8 +100,8 @@ def content_key(model: np.ndarray, snap: float) -> str:
 
 
 def _generate(model: np.ndarray, snap: float, name: str, key: str) -> str:
-    from nedyn.kernels.template import module_text
-    from nedyn.kernels.tracing import kernel_programs, snapped
+    from nedyn.unrolled.template import module_text
+    from nedyn.unrolled.tracing import kernel_programs, snapped
 
     folded = snapped(model, snap)
     return module_text(kernel_programs(folded), model.shape[0] - 1, key, snap, name)

@@ -1,6 +1,6 @@
 """The robot's kernels as C99: a header ``NAME.h`` and a source ``NAME.c`` for a controller to link.
 
-The programs are those the specialised robot runs (:mod:`nedyn.kernels.tracing`: the recursion
+The programs are those the specialised robot runs (:mod:`nedyn.unrolled.tracing`: the recursion
 unrolled over the bodies, the model's numbers folded in); this module prints them as C, one
 ``const double`` per temporary.  The code allocates nothing, has fixed sizes, and needs only
 ``<math.h>`` (``sin``, ``cos``, ``sqrt``, ``fabs``, ``NAN``).  Arrays are row-major, SI units,
@@ -14,11 +14,11 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from nedyn.export.names import FUNCTIONS, check_prefix
-from nedyn.kernels.generated import content_key
-from nedyn.kernels.program import Listing, Ref
-from nedyn.kernels.source import constant
-from nedyn.kernels.tracing import forward_dynamics, inverse_dynamics, joint_loads, mass_matrix, snapped
+from nedyn.unrolled.c_names import FUNCTIONS, check_prefix
+from nedyn.unrolled.generated import content_key
+from nedyn.unrolled.program import Listing, Ref
+from nedyn.unrolled.python_source import constant
+from nedyn.unrolled.tracing import forward_dynamics, inverse_dynamics, joint_loads, mass_matrix, snapped
 from nedyn.literals import c_identifier, c_literal
 
 if TYPE_CHECKING:
