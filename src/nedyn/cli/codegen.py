@@ -10,10 +10,10 @@ import os
 
 from nedyn.cli.common import PAYLOAD_HELP, ROBOT_HELP, CLIError, check_folder, robot_from_args
 from nedyn.cli.staging import staged
-from nedyn.unrolled.codegen import FUNCTIONS, LANGUAGES, codegen
-from nedyn.unrolled.c_names import check_prefix
 from nedyn.io import check_writable
 from nedyn.literals import c_identifier
+from nedyn.unrolled.c_names import check_prefix
+from nedyn.unrolled.codegen import FUNCTIONS, LANGUAGES, codegen
 
 
 def register(subparsers):

@@ -48,8 +48,8 @@ from nedyn.kernels.spec import KernelSpec
 from nedyn.model.robot import Robot
 
 if TYPE_CHECKING:
-    from nedyn.unrolled.generated import GeneratedKernels
     from nedyn.model.compiled import CompiledModel
+    from nedyn.unrolled.generated import GeneratedKernels
 
 _SLOTS = itertools.count()      # one number per Kernel: its key in a specialised robot's ``calls``
 

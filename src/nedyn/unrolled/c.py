@@ -14,12 +14,12 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from nedyn.literals import c_identifier, c_literal
 from nedyn.unrolled.c_names import FUNCTIONS, check_prefix
 from nedyn.unrolled.generated import content_key
 from nedyn.unrolled.program import Listing, Ref
 from nedyn.unrolled.python_source import constant
 from nedyn.unrolled.tracing import forward_dynamics, inverse_dynamics, joint_loads, mass_matrix, snapped
-from nedyn.literals import c_identifier, c_literal
 
 if TYPE_CHECKING:
     from nedyn.model.robot import Robot

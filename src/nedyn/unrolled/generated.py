@@ -51,8 +51,8 @@ import numpy as np
 from nedyn.checks import non_negative
 from nedyn.errors import CacheWarning
 from nedyn.kernels import crba, rne_lanes
-from nedyn.unrolled import cache_files
 from nedyn.kernels.spec import KernelSpec
+from nedyn.unrolled import cache_files
 
 if TYPE_CHECKING:
     from nedyn.model.robot import Robot

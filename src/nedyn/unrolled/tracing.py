@@ -33,8 +33,8 @@ import numpy as np
 from numba.core.dispatcher import Dispatcher
 
 from nedyn.kernels import crba, rne, rne_lanes
-from nedyn.unrolled.program import Listing, Operand, Program, Value, _sign
 from nedyn.model.compiled import COLUMNS, PRISMATIC
+from nedyn.unrolled.program import Listing, Operand, Program, Value, _sign
 
 STATES = ("q", "qd", "qdd")
 
