@@ -23,6 +23,7 @@ import math
 import numpy as np
 from numba import njit
 
+from nedyn.kernels.assuming import assuming
 from nedyn.kernels.common import (
     BAD_SHAPE,
     HELPER,
@@ -169,7 +170,9 @@ def ltl_factor(model, mass):
     for k in range(n):
         scale = max(scale, abs(mass[k, k]))
     for k in range(n - 1, -1, -1):
-        if not mass[k, k] > PIVOT_RTOL * scale:
+        with assuming(SINGULAR):        # the generated kernels test it at run time (nedyn.kernels.assuming)
+            positive = mass[k, k] > PIVOT_RTOL * scale
+        if not positive:
             return SINGULAR
         d = math.sqrt(mass[k, k])
         mass[k, k] = d

@@ -89,7 +89,7 @@ def function_source(prefix: str, name: str, listing: Listing, n: int) -> tuple[s
     body += [f"    (void){p};" for p in inputs if p not in used]
     body += [f"    const double x{k} = {_expression(op, args)};" for k, (op, args) in enumerate(listing.statements)]
     if listing.assumptions:
-        tests = " || ".join(f"!({_operand(a)} > {_operand(b)})" for a, b in listing.assumptions)
+        tests = " || ".join(f"!({_operand(a)} > {_operand(b)})" for a, b, _ in listing.assumptions)
         body += [f"    if ({tests}) {{          /* a pivot of M = L^T L is not positive: singular */",
                  f"        for (int i = 0; i < {n}; ++i) {outputs[0]}[i] = NAN;", "        return;", "    }"]
     body += _stores(name, listing, outputs) + ["}"]

@@ -10,8 +10,9 @@ kernel (external wrenches, kinematics, Coriolis, regressor) stays generic.
 
 Generation (:mod:`nedyn.unrolled.tracing`, :mod:`nedyn.unrolled.template`) takes tenths of a second;
 the module is written once into the cache folder (:func:`cache_dir`) as ``g_<key>.py``, where
-the key hashes the model array, the snap tolerance and the generator (its version, the sources of
-the modules that generate, compile and store it, numba's and llvmlite's versions).  A generated
+the key hashes the model array, the snap tolerance and the generator: nedyn's, numba's and llvmlite's
+versions and the bytes of every file that decides the module's text (:func:`generator_files`: the modules
+of :mod:`nedyn.unrolled`, and each file of nedyn whose code ran while the programs were traced).  A generated
 module runs as the user who imports it, so the cache is trusted only when it is nedyn's
 (:mod:`nedyn.unrolled.cache_files` keeps the rules): the folder, and each parent nedyn creates, is
 made 0700 whatever the umask, and one another user owns or group or others may write is not used;
@@ -50,17 +51,14 @@ import numpy as np
 
 from nedyn.checks import non_negative
 from nedyn.errors import CacheWarning
-from nedyn.kernels import crba, rne_lanes
+from nedyn.kernels import crba, rne_lanes, spec
 from nedyn.kernels.spec import KernelSpec
 from nedyn.unrolled import cache_files
 
 if TYPE_CHECKING:
     from nedyn.model.robot import Robot
 
-GENERATOR = 3       # the generated text's meaning; the sources below are hashed into the key as well
-_SOURCES = ("unrolled/program", "unrolled/tracing", "unrolled/python_source", "unrolled/template", "unrolled/layout",
-            "unrolled/llvm", "unrolled/blocks", "unrolled/generated", "kernels/rne", "kernels/rne_lanes", "kernels/crba",
-            "kernels/vec3", "kernels/common", "kernels/spec", "unrolled/cache_files")
+GENERATOR = 4       # the generated text's meaning; the generator's and the traced files are hashed into the key too
 _LOCK = threading.Lock()
 _LOADED: dict[str, GeneratedKernels] = {}
 
@@ -79,15 +77,41 @@ def cache_dir() -> str:
 
 
 @functools.lru_cache(maxsize=1)
+def generator_files() -> tuple[str, ...]:
+    """The source files that decide a generated module (absolute paths, sorted): every module of
+    :mod:`nedyn.unrolled` (the tracer, the program, the printers, the LLVM emitter, the module's template, the
+    cache), and every file of nedyn whose code runs while the programs are traced -- recorded by tracing
+    :func:`~nedyn.unrolled.tracing.probe_model`'s, whose tracing runs every path that a robot's does (a
+    robot's generation checks that it ran no other file, :func:`_generate`)."""
+    from nedyn.unrolled.tracing import executed_files, kernel_programs, probe_model
+
+    model = probe_model()       # built outside the recording: building a Robot is no part of the generator
+    _, traced = executed_files(lambda: kernel_programs(model))
+    own = {str(path) for path in pathlib.Path(__file__).parent.glob("*.py")}
+    own.add(os.path.abspath(str(spec.__file__)))     # the entry points' declarations the template reads
+    return tuple(sorted(traced | own))
+
+
+def _file_bytes(path: str) -> bytes:
+    return pathlib.Path(path).read_bytes()
+
+
+@functools.lru_cache(maxsize=1)
 def generator_digest() -> str:
-    """A hash of everything that decides a generated module's text and compiled code."""
+    """A hash of everything that decides a generated module's text and compiled code: nedyn's version, the
+    generator's meaning (GENERATOR), numba's and llvmlite's versions, and the bytes of
+    :func:`generator_files` (each under its path inside the package)."""
     import llvmlite
     import numba
 
-    digest = hashlib.sha256(f"{GENERATOR} {numba.__version__} {llvmlite.__version__}".encode())
-    here = pathlib.Path(__file__).parent.parent
-    for name in _SOURCES:
-        digest.update((here / f"{name}.py").read_bytes())
+    import nedyn
+
+    digest = hashlib.sha256(f"{nedyn.__version__} {GENERATOR} {numba.__version__} {llvmlite.__version__}".encode())
+    package = pathlib.Path(nedyn.__file__).parent
+    for path in generator_files():
+        data = _file_bytes(path)
+        digest.update(f"\0{pathlib.Path(path).relative_to(package).as_posix()} {len(data)}\0".encode())
+        digest.update(data)
     return digest.hexdigest()
 
 
@@ -99,12 +123,24 @@ def content_key(model: np.ndarray, snap: float) -> str:
     return digest.hexdigest()[:32]
 
 
-def _generate(model: np.ndarray, snap: float, name: str, key: str) -> str:
-    from nedyn.unrolled.template import module_text
-    from nedyn.unrolled.tracing import kernel_programs, snapped
+def traced_programs(model: np.ndarray, snap: float) -> list[Any]:
+    """The kernel programs of a model array (snapped first), checked to have run no source file outside
+    :func:`generator_files`: the cache key, computed before, hashes those (RuntimeError otherwise)."""
+    from nedyn.unrolled.tracing import executed_files, kernel_programs, snapped
 
     folded = snapped(model, snap)
-    return module_text(kernel_programs(folded), model.shape[0] - 1, key, snap, name)
+    programs, files = executed_files(lambda: kernel_programs(folded))
+    outside = sorted(files - set(generator_files()))
+    if outside:
+        raise RuntimeError(f"nedyn: tracing this robot ran {', '.join(outside)}, which the generated kernels' "
+                           "cache key does not hash (nedyn.unrolled.tracing.probe_model must run it too)")
+    return programs
+
+
+def _generate(model: np.ndarray, snap: float, name: str, key: str) -> str:
+    from nedyn.unrolled.template import module_text
+
+    return module_text(traced_programs(model, snap), model.shape[0] - 1, key, snap, name)
 
 
 class GeneratedKernels:

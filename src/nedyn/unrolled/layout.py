@@ -78,7 +78,7 @@ def _uses(listing: Listing, stretches: list[list[int]], outputs: list[tuple[Ref,
     for s, stretch in enumerate(stretches):
         for k in stretch:
             uses[s].update(a for a in listing.statements[k][1] if isinstance(a, int))
-    final = list(listing.checks) + [x for pair in listing.assumptions for x in pair] + \
+    final = list(listing.checks) + [x for a, b, _ in listing.assumptions for x in (a, b)] + \
         [ref for ref, _ in outputs if ref not in defined]
     uses[-1].update(x for x in final if isinstance(x, int))
     return uses

@@ -30,7 +30,7 @@ from typing import Any
 from llvmlite import ir
 from numba.core import cgutils
 
-from nedyn.kernels.common import FASTMATH, NONFINITE, OK, SINGULAR
+from nedyn.kernels.common import FASTMATH, NONFINITE, OK
 from nedyn.unrolled.layout import LANES, Layout, layout
 from nedyn.unrolled.program import Listing, Ref
 from nedyn.unrolled.python_source import read_function
@@ -138,16 +138,16 @@ def arithmetic(builder: ir.IRBuilder, op: str, args: Sequence[ir.Value]) -> ir.V
 
 
 def status(builder: ir.IRBuilder, listing: Listing, value: Callable[[Ref], ir.Value]) -> ir.Value:
-    """SINGULAR when an assumption fails, else NONFINITE when a checked value is not finite, else OK (int64)."""
-    ok = ir.Constant(ir.IntType(1), 1)
-    for a, b in listing.assumptions:
-        ok = builder.and_(ok, builder.fcmp_ordered(">", value(a), value(b)))
+    """The status of the first assumption that fails, else NONFINITE when a checked value is not finite, else OK
+    (int64)."""
     finite = ir.Constant(ir.IntType(1), 1)
     for x in listing.checks:
         finite = builder.and_(finite, builder.fcmp_ordered("<", _call(builder, "llvm.fabs", value(x)),
                                                            _const(float("inf"))))
     code = builder.select(finite, ir.Constant(INT64, OK), ir.Constant(INT64, NONFINITE))
-    return builder.select(ok, code, ir.Constant(INT64, SINGULAR))
+    for a, b, failed in reversed(listing.assumptions):     # the first one's status wins
+        code = builder.select(builder.fcmp_ordered(">", value(a), value(b)), code, ir.Constant(INT64, failed))
+    return code
 
 
 def _pointer(context: Any, builder: ir.IRBuilder, ty: Any, value: ir.Value) -> ir.Value:

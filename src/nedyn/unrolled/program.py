@@ -21,15 +21,25 @@ NaN or an infinity in any input reach some output (they check only the outputs).
 ``finish`` adds to the checked values ``0 * x`` for every input ``x`` the outputs no longer depend
 on (unfolded), so such an input is still caught.
 
-A comparison ``a > b`` of Values is a :class:`Condition`.  Asking its truth value (as the LTL
-factorisation's pivot test does) records the assumption that it holds and answers True; the
-generated kernel reports :data:`~nedyn.kernels.common.SINGULAR` when an assumption fails at run time.
+A comparison of Values (``>``, ``<``, ``>=``, ``<=``, ``==``, ``!=``) is a :class:`Condition`, and a
+program has no branches: asking its truth value raises :class:`TracingError`, naming the program,
+the function and the file and line that asked -- unless the comparison was made inside a
+``with assuming(STATUS):`` block (:mod:`nedyn.kernels.assuming`, replaced by :func:`assuming` here
+while tracing).  Then its truth value records the assumption that it holds and answers True, and
+the generated kernel returns ``STATUS`` when the assumption fails at run time (the LTL
+factorisation's pivot test, :data:`~nedyn.kernels.common.SINGULAR`).  Only ``>`` and ``<`` can be
+assumed: the generated code tests ``a > b``, which is false for NaN as the generic kernels' test is.
 """
 
 from __future__ import annotations
 
+import contextlib
 import math
-from collections.abc import Callable
+import os
+import sys
+import threading
+import types
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from typing import TypeAlias
 
@@ -40,6 +50,36 @@ Ref: TypeAlias = int | float
 UNARY = ("neg", "cos", "sin", "sqrt", "abs", "sign")
 BINARY = ("add", "sub", "mul", "div", "max")
 COMMUTATIVE = ("add", "mul")
+_PACKAGE = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+_ACTIVE = threading.local()     # the statuses of the assuming blocks open on this thread, innermost last
+
+
+class TracingError(Exception):
+    """A kernel's source does what a straight-line program cannot (a branch on a traced value)."""
+
+
+@contextlib.contextmanager
+def assuming(status: int) -> Iterator[None]:
+    """While tracing: comparisons made inside may be taken as holding; the kernel returns ``status`` when
+    one does not at run time (see the module docstring)."""
+    stack = _ACTIVE.__dict__.setdefault("statuses", [])
+    stack.append(int(status))
+    try:
+        yield
+    finally:
+        stack.pop()
+
+
+def _caller() -> str:
+    """``file:line (function)`` of the innermost frame outside this module: the source that asked."""
+    frame: types.FrameType | None = sys._getframe(1)
+    while frame is not None and frame.f_code.co_filename == __file__:
+        frame = frame.f_back
+    if frame is None:
+        return "?"
+    path = frame.f_code.co_filename
+    shown = os.path.relpath(path, os.path.dirname(_PACKAGE)) if path.startswith(_PACKAGE) else path
+    return f"{shown}:{frame.f_lineno} ({frame.f_code.co_name})"
 
 
 def _sign(x: float) -> float:
@@ -109,28 +149,56 @@ class Value:
         return self.program.unary("abs", self)
 
     def __gt__(self, other: Operand) -> Condition:
-        return Condition(self.program, self, other)
+        return Condition(self.program, ">", self, other)
 
     def __lt__(self, other: Operand) -> Condition:
-        return Condition(self.program, other, self)
+        return Condition(self.program, "<", self, other)
+
+    def __ge__(self, other: Operand) -> Condition:
+        return Condition(self.program, ">=", self, other)
+
+    def __le__(self, other: Operand) -> Condition:
+        return Condition(self.program, "<=", self, other)
+
+    def __eq__(self, other: object) -> Condition:       # type: ignore[override]
+        return Condition(self.program, "==", self, other)      # type: ignore[arg-type]
+
+    def __ne__(self, other: object) -> Condition:       # type: ignore[override]
+        return Condition(self.program, "!=", self, other)      # type: ignore[arg-type]
+
+    __hash__ = object.__hash__
 
     def __bool__(self) -> bool:
-        raise TypeError("a traced value has no truth value (a branch on run-time data cannot be unrolled)")
+        raise TracingError(f"{self.program.name}: {_caller()}: the truth value of a traced value decides a branch "
+                           "on run-time data, which a generated kernel cannot take")
 
     def __repr__(self) -> str:
         return f"Value({self.program.nodes[self.index]})"
 
 
 class Condition:
-    """``a > b`` between traced values: its truth value records the assumption that it holds."""
+    """``a OP b`` with a traced value: see the module docstring for its truth value.
 
-    __slots__ = ("a", "b", "program")
+    ``status`` is that of the innermost ``assuming`` block open when it was made (None: none was)."""
 
-    def __init__(self, program: Program, a: Operand, b: Operand) -> None:
-        self.program, self.a, self.b = program, a, b
+    __slots__ = ("a", "b", "op", "program", "status")
+
+    def __init__(self, program: Program, op: str, a: Operand, b: Operand) -> None:
+        self.program, self.op, self.a, self.b = program, op, a, b
+        statuses = getattr(_ACTIVE, "statuses", None)
+        self.status: int | None = statuses[-1] if statuses else None
 
     def __bool__(self) -> bool:
-        self.program.assumptions.append((self.a, self.b))
+        where = f"{self.program.name}: {_caller()}: "
+        if self.status is None:
+            raise TracingError(where + f"a comparison of traced values ({self.op}) decides a branch on run-time data; "
+                               "a generated kernel has no branches: write it branch-free (max, abs, sign), or make "
+                               "the comparison inside `with assuming(STATUS):` (the kernel then returns STATUS "
+                               "when it fails)")
+        if self.op not in (">", "<"):
+            raise TracingError(where + f"only > and < can be assumed, not {self.op}")
+        a, b = (self.a, self.b) if self.op == ">" else (self.b, self.a)
+        self.program.assumptions.append((a, b, self.status))
         return True
 
 
@@ -144,13 +212,14 @@ class Program:
     A node's operands are Values or floats; an input node is ``("in", array, index)``.
     """
 
-    def __init__(self) -> None:
+    def __init__(self, name: str = "program") -> None:
+        self.name = name                                     # what error messages call it
         self.nodes: list[tuple] = []
         self._known: dict[tuple, Value] = {}
         self.inputs: dict[str, tuple[int, bool]] = {}       # name -> (size, one value per sample)
         self.outputs: dict[str, list[Operand]] = {}
         self.checks: list[Operand] = []                      # must be finite
-        self.assumptions: list[tuple[Operand, Operand]] = []  # (a, b): a > b must hold
+        self.assumptions: list[tuple[Operand, Operand, int]] = []  # (a, b, status): a > b, else status
 
     def _node(self, key: tuple, node: tuple) -> Value:
         value = self._known.get(key)
@@ -216,7 +285,7 @@ class Program:
     def finish(self, name: str, doc: str = "") -> Listing:
         """The live part of the program, temporaries numbered in order (see the module docstring)."""
         roots = [v for vs in self.outputs.values() for v in vs] + list(self.checks) + \
-            [x for pair in self.assumptions for x in pair]
+            [x for a, b, _ in self.assumptions for x in (a, b)]
         live = self._live(roots)
         unreached = [i for i, node in enumerate(self.nodes) if node[0] == "in" and i not in live]
         checks = list(self.checks)
@@ -236,7 +305,7 @@ class Program:
             op, *args = self.nodes[index]
             statements.append((op, tuple(args) if op == "in" else tuple(ref(a) for a in args)))
         return Listing(name, doc, dict(self.inputs), {k: [ref(v) for v in vs] for k, vs in self.outputs.items()},
-                       statements, [ref(c) for c in checks], [(ref(a), ref(b)) for a, b in self.assumptions])
+                       statements, [ref(c) for c in checks], [(ref(a), ref(b), s) for a, b, s in self.assumptions])
 
     def _live(self, roots: list[Operand]) -> set[int]:
         live: set[int] = set()
@@ -259,7 +328,8 @@ class Listing:
     ``statements[k]`` assigns temporary ``k``: ``(op, operands)``, operands temporaries (int) or
     constants (float); an input is ``("in", (array, index))``.  ``inputs`` maps each input array
     to (size, per_sample); ``outputs`` each output array to its flat, row-major entries;
-    ``checks`` must be finite (else NONFINITE); ``assumptions`` (a, b) must satisfy a > b (else SINGULAR).
+    ``checks`` must be finite (else NONFINITE); ``assumptions`` (a, b, status) must satisfy a > b (else the
+    first failing one's status, before any check).
     """
 
     name: str
@@ -268,7 +338,7 @@ class Listing:
     outputs: dict[str, list[Ref]]
     statements: list[tuple[str, tuple]] = field(default_factory=list)
     checks: list[Ref] = field(default_factory=list)
-    assumptions: list[tuple[Ref, Ref]] = field(default_factory=list)
+    assumptions: list[tuple[Ref, Ref, int]] = field(default_factory=list)
 
     @property
     def operations(self) -> int:
@@ -279,7 +349,7 @@ class Listing:
         """The program without its finiteness checks (and what only they need: the guards of
         :meth:`Program.finish`), temporaries renumbered: for code that returns no status (C)."""
         needed = {x for values in self.outputs.values() for x in values if isinstance(x, int)}
-        needed |= {x for pair in self.assumptions for x in pair if isinstance(x, int)}
+        needed |= {x for a, b, _ in self.assumptions for x in (a, b) if isinstance(x, int)}
         for k in range(len(self.statements) - 1, -1, -1):
             op, args = self.statements[k]
             if k in needed and op != "in":
@@ -293,4 +363,4 @@ class Listing:
                       for k, (op, args) in enumerate(self.statements) if k in needed]
         outputs = {name: [ref(v) for v in values] for name, values in self.outputs.items()}
         return Listing(self.name, self.doc, dict(self.inputs), outputs, statements, [],
-                       [(ref(a), ref(b)) for a, b in self.assumptions])
+                       [(ref(a), ref(b), s) for a, b, s in self.assumptions])

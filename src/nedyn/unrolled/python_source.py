@@ -15,8 +15,8 @@ function of 1-D arrays (multi-dimensional outputs flat, row-major), one assignme
 It runs as it stands under Python or ``numba.njit`` (with ``cos, sin, sqrt, isfinite`` from math and
 ``sign`` from numpy); nedyn compiles it through LLVM instead (:mod:`nedyn.unrolled.llvm`), after
 :func:`read_function` has read it back into a Listing: what is compiled is what the file says.
-The status it returns: 2 when an assumption (``if not a > b``) fails, 1 for a non-finite checked
-value, else 0.
+The status it returns: the one an assumption (``if not a > b: return 2``) declares when it fails,
+1 for a non-finite checked value, else 0.
 """
 
 from __future__ import annotations
@@ -62,8 +62,8 @@ def python_function(listing: Listing) -> str:
     lines += [f"    x{k} = {_expression(op, args)}" for k, (op, args) in enumerate(listing.statements)]
     lines += [f"    {name}[{i}] = {_operand(x)}" for name, values in listing.outputs.items()
               for i, x in enumerate(values)]
-    for a, b in listing.assumptions:
-        lines += [f"    if not {_operand(a)} > {_operand(b)}:", "        return 2"]
+    for a, b, status in listing.assumptions:
+        lines += [f"    if not {_operand(a)} > {_operand(b)}:", f"        return {status}"]
     for x in listing.checks:
         lines += [f"    if not isfinite({_operand(x)}):", "        return 1"]
     lines.append("    return 0")
@@ -109,7 +109,7 @@ def read_function(source: str, uniform: tuple[str, ...] = ()) -> Listing:
     sizes: dict[str, int] = {}
     outputs: dict[str, list[Ref]] = {}
     checks: list[Ref] = []
-    assumptions: list[tuple[Ref, Ref]] = []
+    assumptions: list[tuple[Ref, Ref, int]] = []
     for node in function.body:
         if isinstance(node, ast.Assign) and isinstance(node.targets[0], ast.Name):
             op, args = _read_value(node.value, names)
@@ -125,7 +125,9 @@ def read_function(source: str, uniform: tuple[str, ...] = ()) -> Listing:
         elif isinstance(node, ast.If):
             test = node.test.operand                                                # type: ignore[attr-defined]
             if isinstance(test, ast.Compare):
-                assumptions.append((_read_operand(test.left, names), _read_operand(test.comparators[0], names)))
+                status = node.body[0].value.value                                  # type: ignore[attr-defined]
+                assumptions.append((_read_operand(test.left, names), _read_operand(test.comparators[0], names),
+                                    int(status)))
             else:
                 checks.append(_read_operand(test.args[0], names))
     params = [a.arg for a in function.args.args]

@@ -25,6 +25,8 @@ largest term it sums (bounded in ``tests/unrolled/test_generated.py``).
 from __future__ import annotations
 
 import math
+import os
+import sys
 import types
 from collections.abc import Callable, Sequence
 from typing import Any
@@ -34,7 +36,7 @@ from numba.core.dispatcher import Dispatcher
 
 from nedyn.kernels import crba, rne, rne_lanes
 from nedyn.model.compiled import COLUMNS, PRISMATIC
-from nedyn.unrolled.program import Listing, Operand, Program, Value, _sign
+from nedyn.unrolled.program import Listing, Operand, Program, Value, _sign, assuming
 
 STATES = ("q", "qd", "qdd")
 
@@ -63,7 +65,7 @@ def _max(a: Operand, b: Operand) -> Operand:
 SHIMS: dict[str, Any] = {
     "np": types.SimpleNamespace(zeros=_zeros, empty=_zeros, sign=_unary("sign")),
     "math": types.SimpleNamespace(cos=_unary("cos"), sin=_unary("sin"), sqrt=_unary("sqrt")),
-    "max": _max, "finite": lambda x: True, "nonfinite": lambda x: False}
+    "max": _max, "finite": lambda x: True, "nonfinite": lambda x: False, "assuming": assuming}
 _TRACED: dict[Any, Callable[..., Any]] = {}
 
 
@@ -109,7 +111,7 @@ def _states(program: Program, n: int, names: tuple[str, ...] = STATES) -> list[n
 def inverse_dynamics(model: np.ndarray, states: tuple[str, ...] = STATES, name: str = "inverse_dynamics") -> Listing:
     """tau (n) from q, qd, qdd (``states``: an empty name is a state fixed at zero: gravity, nonlinear effects)."""
     n = model.shape[0] - 1
-    program = Program()
+    program = Program(name)
     q, qd, qdd = _states(program, n, states)
     tau = _zeros(n)
     traced(rne.tau_single)(model, q, qd, qdd, tau)
@@ -121,21 +123,21 @@ def inverse_dynamics(model: np.ndarray, states: tuple[str, ...] = STATES, name: 
 def joint_loads(model: np.ndarray, world: bool) -> Listing:
     """tau (n) and the joint wrenches (n x 6: force, moment about the joint origin), world or joint axes."""
     n = model.shape[0] - 1
-    program = Program()
+    axes = "world" if world else "local"
+    program = Program(f"joint_loads_{axes}")
     q, qd, qdd = _states(program, n)
     tau, loads = _zeros(n), _zeros((n, 6))
     traced(rne.loads_single)(model, q, qd, qdd, tau, loads, world)
     program.output("tau", list(tau))
     program.output("loads", list(loads.ravel()))
     program.checks = list(tau)
-    axes = "world" if world else "local"
     return program.finish(f"joint_loads_{axes}", f"joint torques and joint wrenches ({axes} axes)")
 
 
 def mass_matrix(model: np.ndarray) -> Listing:
     """M (n x n, row-major) from q; the positions are checked (M does not depend on every one)."""
     n = model.shape[0] - 1
-    program = Program()
+    program = Program("mass_matrix")
     (q,) = _states(program, n, ("q",))
     mass = _zeros((n, n))
     traced(crba.crba_single)(model, q, mass)
@@ -147,7 +149,7 @@ def mass_matrix(model: np.ndarray) -> Listing:
 def forward_dynamics(model: np.ndarray) -> Listing:
     """qdd (n) from q, qd, tau; the LTL pivots' tests become assumptions (SINGULAR when one fails)."""
     n = model.shape[0] - 1
-    program = Program()
+    program = Program("forward_dynamics")
     q, qd, tau = _states(program, n, ("q", "qd", "tau"))
     qdd = _zeros(n)
     traced(crba.forward_single)(model, q, qd, tau, qdd)
@@ -160,7 +162,7 @@ def worst_loads(model: np.ndarray) -> Listing:
     """Per joint (|torque|, |axial|, radial, tilting) of the joint wrench and |tau| (the envelope's quantities),
     in each joint's basis rows ``bases`` (n x 3 x 3) about its bearing centre ``offset`` (n) along the axis."""
     n = model.shape[0] - 1
-    program = Program()
+    program = Program("worst_loads")
     q, qd, qdd = _states(program, n)
     bases = program.input("bases", 9 * n, per_sample=False)
     offset = program.input("offset", n, per_sample=False)
@@ -184,3 +186,46 @@ def kernel_programs(model: np.ndarray) -> list[Listing]:
     """The programs the specialised robot's kernels run (model already snapped)."""
     return [inverse_dynamics(model), joint_loads(model, True), joint_loads(model, False), mass_matrix(model),
             forward_dynamics(model), worst_loads(model)]
+
+
+PACKAGE = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))     # nedyn's own folder
+
+
+def executed_files(run: Callable[[], Any]) -> tuple[Any, frozenset[str]]:
+    """(``run()``, the source files of nedyn whose code ran meanwhile on this thread, absolute paths).
+
+    Recorded from each call's frame (``sys.settrace``'s call events; no line events are asked for),
+    and handed on to a tracer already set (a debugger's, coverage's) so that it still sees the calls."""
+    files: set[str] = set()
+    previous = sys.gettrace()
+    prefix = PACKAGE + os.sep
+
+    def record(frame: types.FrameType, event: Any, arg: Any) -> Any:
+        name = frame.f_code.co_filename
+        if name.startswith(prefix):
+            files.add(name)
+        return previous(frame, event, arg) if previous is not None else None
+
+    sys.settrace(record)
+    try:
+        result = run()
+    finally:
+        sys.settrace(previous)
+    return result, frozenset(files)
+
+
+def probe_model() -> np.ndarray:
+    """A small fixed model whose tracing runs every path of the generic kernels' source: each joint kind
+    (revolute about a general axis, about x, y and z, prismatic), a branch (two children of one body),
+    friction and armature.  The files its tracing runs are the generator's
+    (:func:`nedyn.unrolled.generated.generator_files`)."""
+    from nedyn.model.body import Body
+    from nedyn.model.robot import Robot
+
+    axes = ((0.0, 0.6, 0.8), (1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0), (0.6, 0.0, 0.8))
+    bodies = tuple(Body(name=f"b{i}", joint=f"j{i}", parent=(-1, 0, 1, 1, 3)[i],
+                        joint_type="prismatic" if i == 4 else "revolute", axis=np.array(axes[i]),
+                        rotation=np.eye(3), translation=np.array((0.1, 0.0, 0.2 * i)), mass=1.0 + i,
+                        com=np.array((0.05, 0.01, 0.1)), inertia=np.diag((0.02, 0.03, 0.04)), viscous=0.1, coulomb=0.2,
+                        armature=0.01) for i in range(5))
+    return np.array(Robot(bodies, name="probe").compiled.array)
