@@ -259,6 +259,10 @@ def forward_block(model, q, qd, tau, fext, qdd, fext_world, start, stop):
 
 
 # The specs of the entry points (nedyn.kernels.spec).
-MASS_MATRIX = KernelSpec(crba_single, crba_block, ("q",), (("n", "n"),), overflow="mass matrix")
+MASS_MATRIX = KernelSpec(crba_single, crba_block, ("q",), (("n", "n"),), overflow="mass matrix",
+                         output_names=("mass",), program="mass_matrix",
+                         summary="joint-space inertia matrix, armature on the diagonal", checked="q")
 FORWARD = KernelSpec(forward_single, forward_block, ("q", "qd", "tau"), (("n",),),
-                     overflow="forward dynamics overflowed to a non-finite acceleration", wrenches=True)
+                     overflow="forward dynamics overflowed to a non-finite acceleration", wrenches=True,
+                     output_names=("qdd",), program="forward_dynamics",
+                     summary="joint accelerations (rad/s^2, m/s^2) under the torques tau", checked="qdd")

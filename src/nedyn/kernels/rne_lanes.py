@@ -273,6 +273,9 @@ def worst_lanes_block(model, q, qd, qdd, bases, offset, best, where, start, stop
 
 # The specs of the entry points (nedyn.kernels.spec): single samples by the scalar passes of rne.py,
 # batches eight samples abreast here.
-TORQUES = KernelSpec(tau_single, tau_lanes_block, STATES, (("n",),), overflow=TORQUE_OVERFLOW)
+TORQUES = KernelSpec(tau_single, tau_lanes_block, STATES, (("n",),), overflow=TORQUE_OVERFLOW,
+                     output_names=("tau",), program="inverse_dynamics", summary="joint torques (N m, N)",
+                     checked="tau")
 LOADS = KernelSpec(loads_single, loads_lanes_block, STATES, (("n",), ("n", 6)), (("world", "boolean"),),
-                   TORQUE_OVERFLOW)
+                   TORQUE_OVERFLOW, output_names=("tau", "loads"), program="joint_loads",
+                   summary="joint torques and joint wrenches (force, moment about the joint origin)", checked="tau")

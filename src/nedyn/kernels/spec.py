@@ -12,6 +12,10 @@ Entry points
 runs samples ``start..stop-1`` of a batch (``fext`` and ``fext_world`` only for kernels that take
 external wrenches).  ``states`` are ``(n,)`` per sample (``(count, n)`` in a block), outputs have
 the per-sample shapes of ``outputs``.
+
+The code generator (:mod:`nedyn.unrolled`) reads the same declaration: it traces ``single`` on
+placeholders into a program named ``program``, whose outputs are ``output_names`` and whose
+``checked`` values must come out finite, and writes entry points of the same signature.
 """
 
 from __future__ import annotations
@@ -44,6 +48,15 @@ class KernelSpec:
     wrenches : bool
         The block takes external wrenches (``(count, n, 6)`` after the states, and a world-axes
         flag after the other flags).
+    output_names : tuple of str
+        The outputs' argument names, as in ``single``'s signature (``("tau", "loads")``).
+    program : str
+        The generated program's name (``"inverse_dynamics"``; empty: not generated).
+    summary : str
+        What the program computes, for the generated code's docstrings.
+    checked : str
+        The state or output whose entries the generated code checks for finiteness (the results,
+        or the inputs when a result does not depend on all of them).
     """
 
     single: Any
@@ -53,6 +66,10 @@ class KernelSpec:
     flags: tuple[tuple[str, str], ...] = ()
     overflow: str = "the result overflowed"
     wrenches: bool = False
+    output_names: tuple[str, ...] = ()
+    program: str = ""
+    summary: str = ""
+    checked: str = ""
 
     @property
     def ranks(self) -> tuple[int, ...]:
@@ -62,3 +79,8 @@ class KernelSpec:
     @property
     def flag_names(self) -> tuple[str, ...]:
         return tuple(name for name, _ in self.flags)
+
+    @property
+    def entry(self) -> str:
+        """The entry points' common stem: ``tau`` of ``tau_single``."""
+        return str(getattr(self.single, "py_func", self.single).__name__).removesuffix("_single")

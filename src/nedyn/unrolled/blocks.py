@@ -1,6 +1,6 @@
 """What a generated batch kernel does around its program: samples in and out of the lane rows.
 
-A generated block function (:mod:`nedyn.unrolled.generated`) runs its chunk ``LANES`` samples at a
+A generated block function (:mod:`nedyn.unrolled.generated`) runs its chunk ``BLOCK_SAMPLES`` samples at a
 time through one scratch array ``x`` laid out by :mod:`nedyn.unrolled.layout`: :func:`gather` copies
 the states into their rows (a short last block repeats sample ``stop - 1``), the program runs,
 :func:`lane_status` finds the first failing sample, and :func:`scatter` (or, for the workspace
@@ -13,33 +13,34 @@ from numba import njit
 from nedyn.kernels.common import HELPER, OK
 from nedyn.kernels.rne_lanes import insert_best
 
-# Samples per block (four AVX2 vectors of doubles per row).  Defined here, in the module whose compiled
+# Samples per block of the generated batch kernels (four AVX2 vectors of doubles per row; the generic
+# eight-lane kernel's width is rne_lanes.LANES).  Defined here, in the module whose compiled
 # helpers use it, so that numba's cache (keyed by this file) cannot keep a helper built for another value.
-LANES = 16
+BLOCK_SAMPLES = 16
 
 
 @njit(**HELPER)
 def gather(x, states, row, first, stop):
-    """Rows row..row+n-1 of ``x`` = ``states[first..first+LANES-1, :]`` (the last sample repeated past stop)."""
+    """Rows row..row+n-1 of ``x`` = ``states[first..first+BLOCK_SAMPLES-1, :]`` (the last sample repeated past stop)."""
     for i in range(states.shape[1]):
-        base = (row + i) * LANES
-        for lane in range(LANES):
+        base = (row + i) * BLOCK_SAMPLES
+        for lane in range(BLOCK_SAMPLES):
             x[base + lane] = states[min(first + lane, stop - 1), i]
 
 
 @njit(**HELPER)
 def scatter(x, out, row, first, stop):
     """``out[first + lane, j]`` = row ``row + j`` of ``x``, for the lanes before stop (``out`` (N, m))."""
-    for lane in range(min(LANES, stop - first)):
+    for lane in range(min(BLOCK_SAMPLES, stop - first)):
         for j in range(out.shape[1]):
-            out[first + lane, j] = x[(row + j) * LANES + lane]
+            out[first + lane, j] = x[(row + j) * BLOCK_SAMPLES + lane]
 
 
 @njit(**HELPER)
 def lane_status(x, row, first, stop):
     """(status, sample) of the first lane before stop whose status (row ``row``) is not OK, else (OK, 0)."""
-    for lane in range(min(LANES, stop - first)):
-        code = x[row * LANES + lane]
+    for lane in range(min(BLOCK_SAMPLES, stop - first)):
+        code = x[row * BLOCK_SAMPLES + lane]
         if code != 0.0:
             return int(code), first + lane
     return OK, 0
@@ -51,9 +52,9 @@ def reduce_worst(x, row, best, where, first, stop):
     row + 5 i + k (joint i, quantity k), as the generic ``worst_lanes_block`` keeps them: a value enters
     when it exceeds the last one kept, and an equal value goes after those kept (the earlier sample first)."""
     n, last = best.shape[1], best.shape[2] - 1
-    for lane in range(min(LANES, stop - first)):
+    for lane in range(min(BLOCK_SAMPLES, stop - first)):
         for i in range(n):
             for k in range(5):
-                v = x[(row + 5 * i + k) * LANES + lane]
+                v = x[(row + 5 * i + k) * BLOCK_SAMPLES + lane]
                 if v > best[k, i, last]:
                     insert_best(best, where, k, i, v, first + lane)

@@ -9,38 +9,39 @@ vectors in world axes, joints in the model's order (listed in the header).
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
-import numpy as np
-
+from nedyn.kernels import crba, rne_lanes
+from nedyn.kernels.spec import KernelSpec
 from nedyn.literals import c_identifier, c_literal
 from nedyn.unrolled.c_names import FUNCTIONS, check_prefix
 from nedyn.unrolled.generated import content_key
 from nedyn.unrolled.program import Listing, Ref
 from nedyn.unrolled.python_source import constant
-from nedyn.unrolled.tracing import forward_dynamics, inverse_dynamics, joint_loads, mass_matrix, snapped
+from nedyn.unrolled.tracing import snapped, trace
 
 if TYPE_CHECKING:
     from nedyn.model.robot import Robot
 
-# name -> (program, C parameters (type, name, what), how the program's outputs map onto them, doc)
 _IN = {"q": "joint positions (rad, m)", "qd": "joint velocities (rad/s, m/s)",
        "qdd": "joint accelerations (rad/s^2, m/s^2)", "tau": "joint torques (N m) and forces (N)"}
-PROGRAMS: dict[str, tuple[Callable[[np.ndarray], Listing], tuple[str, ...], tuple[str, ...], str]] = {
-    "inverse_dynamics": (inverse_dynamics, ("q", "qd", "qdd"), ("tau",),
+# C function -> (the kernel it prints, its states held at zero, its outputs' C names, what it does); the
+# inputs are the kernel's states that are not held at zero (the KernelSpec declares them)
+_FUNCTIONS: dict[str, tuple[KernelSpec, tuple[str, ...], tuple[str, ...], str]] = {
+    "inverse_dynamics": (rne_lanes.TORQUES, (), ("tau",),
                          "Joint torques and forces tau (N m, N) for the motion (q, qd, qdd), gravity, friction and "
                          "armature included."),
-    "joint_loads": (lambda m: joint_loads(m, True), ("q", "qd", "qdd"), ("tau", "force", "moment"),
+    "joint_loads": (rne_lanes.LOADS, (), ("tau", "force", "moment"),
                     "tau as NAME_inverse_dynamics, and the wrench the parent body exerts on body i through joint i: "
                     "force[3i..3i+2] (N) and moment[3i..3i+2] (N m, about joint i's origin), world axes."),
-    "mass_matrix": (mass_matrix, ("q",), ("M",),
+    "mass_matrix": (crba.MASS_MATRIX, (), ("M",),
                     "Joint-space inertia matrix M (n x n, row-major; kg m^2, kg m, kg), armature on the diagonal."),
-    "gravity_torques": (lambda m: inverse_dynamics(m, ("q", "", ""), "gravity_torques"), ("q",), ("g",),
+    "gravity_torques": (rne_lanes.TORQUES, ("qd", "qdd"), ("g",),
                         "Torques g(q) (N m, N) that hold the robot still against gravity."),
-    "nonlinear_effects": (lambda m: inverse_dynamics(m, ("q", "qd", ""), "nonlinear_effects"), ("q", "qd"), ("h",),
+    "nonlinear_effects": (rne_lanes.TORQUES, ("qdd",), ("h",),
                           "Torques at zero acceleration h = C(q, qd) qd + g(q) + friction(qd) (N m, N)."),
-    "forward_dynamics": (forward_dynamics, ("q", "qd", "tau"), ("qdd",),
+    "forward_dynamics": (crba.FORWARD, (), ("qdd",),
                          "Joint accelerations qdd (rad/s^2, m/s^2) under the torques tau; all NAN when the mass "
                          "matrix is singular (a joint that moves no mass and no armature)."),
 }
@@ -79,7 +80,8 @@ def _stores(name: str, listing: Listing, outputs: Sequence[str]) -> list[str]:
 
 def function_source(prefix: str, name: str, listing: Listing, n: int) -> tuple[str, str]:
     """(declaration, definition) of one C function."""
-    _, inputs, outputs, doc = PROGRAMS[name]
+    spec, zero, outputs, doc = _FUNCTIONS[name]
+    inputs = tuple(s for s in spec.states if s not in zero)
     params = ", ".join([f"const double *{p}" for p in inputs] + [f"double *{p}" for p in outputs])
     signature = f"void {prefix}_{name}({params})"
     what = "; ".join([f"{p}: {_IN[p]}, {n}" for p in inputs] + [f"{p}: {_OUT[p]}" for p in outputs])
@@ -118,7 +120,10 @@ def c_sources(robot: Robot, prefix: str | None = None, functions: Sequence[str] 
     guard = f"NEDYN_{prefix.upper()}_H"
     declarations, definitions = [], []
     for name in dict.fromkeys(names):
-        declaration, definition = function_source(prefix, name, PROGRAMS[name][0](folded).unchecked(), n)
+        spec, zero, _, _ = _FUNCTIONS[name]
+        world = (True,) * len(spec.flags)       # joint loads in world axes
+        listing = trace(spec, folded, world, zero, name).unchecked()
+        declaration, definition = function_source(prefix, name, listing, n)
         declarations.append(declaration)
         definitions.append(definition)
     header = (head + f"#ifndef {guard}\n#define {guard}\n\n#define {prefix}_DOF {n}\n\n#ifdef __cplusplus\n"

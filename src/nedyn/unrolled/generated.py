@@ -51,9 +51,10 @@ import numpy as np
 
 from nedyn.checks import non_negative
 from nedyn.errors import CacheWarning
-from nedyn.kernels import crba, rne_lanes, spec
+from nedyn.kernels import rne_lanes, spec
 from nedyn.kernels.spec import KernelSpec
 from nedyn.unrolled import cache_files
+from nedyn.unrolled.python_source import read_programs
 
 if TYPE_CHECKING:
     from nedyn.model.robot import Robot
@@ -137,10 +138,13 @@ def traced_programs(model: np.ndarray, snap: float) -> list[Any]:
     return programs
 
 
-def _generate(model: np.ndarray, snap: float, name: str, key: str) -> str:
+def _generate(model: np.ndarray, snap: float, name: str, key: str, made: dict[str, Any]) -> str:
+    """The module's text; its programs' Listings into ``made``."""
     from nedyn.unrolled.template import module_text
 
-    return module_text(traced_programs(model, snap), model.shape[0] - 1, key, snap, name)
+    programs = traced_programs(model, snap)
+    made.update((listing.name, listing) for listing in programs)
+    return module_text(programs, model.shape[0] - 1, key, snap, name)
 
 
 class GeneratedKernels:
@@ -163,14 +167,14 @@ class GeneratedKernels:
         self.model = model
         self.path = str(module.__file__)
         self.calls: dict[int, Any] = {}
-        m = module
+        from nedyn.unrolled.tracing import GENERATED
+
+        # the generic specs with the module's entry points (which take no external wrenches)
         self._specs: dict[int, KernelSpec] = {
-            id(rne_lanes.TORQUES): dataclasses.replace(rne_lanes.TORQUES, single=m.tau_single, block=m.tau_block),
-            id(rne_lanes.LOADS): dataclasses.replace(rne_lanes.LOADS, single=m.loads_single, block=m.loads_block),
-            id(crba.MASS_MATRIX): dataclasses.replace(crba.MASS_MATRIX, single=m.crba_single, block=m.crba_block),
-            id(crba.FORWARD): dataclasses.replace(crba.FORWARD, single=m.forward_single, block=m.forward_block,
-                                                  wrenches=False)}
-        self._blocks = {id(rne_lanes.worst_lanes_block): m.worst_block}
+            id(spec): dataclasses.replace(spec, single=getattr(module, f"{spec.entry}_single"),
+                                          block=getattr(module, f"{spec.entry}_block"), wrenches=False)
+            for spec in GENERATED}
+        self._blocks = {id(rne_lanes.worst_lanes_block): module.worst_block}
 
     def spec_for(self, generic: KernelSpec) -> KernelSpec | None:
         """The generated spec that replaces ``generic``, or None (then the generic kernel runs)."""
@@ -252,8 +256,12 @@ def load(model: np.ndarray, snap: float, name: str = "robot") -> GeneratedKernel
             return kernels
         module = sys.modules.get(f"nedyn_generated_{key}")     # checked when it was executed
         if module is None:
-            path, text = _cached_module(key, lambda: _generate(model, snap, name, key))
+            made: dict[str, Any] = {}
+            path, text = _cached_module(key, lambda: _generate(model, snap, name, key, made))
             module = cache_files.execute(path, text, f"nedyn_generated_{key}")
+            # the programs the intrinsics compile: as traced, or, for a module from the cache, read back
+            # from its printouts once (what is compiled is then what the file says)
+            module.LISTINGS.update(made or read_programs(text, module.UNIFORM))
         kernels = _LOADED[key] = GeneratedKernels(module, key, np.array(model), float(snap), name)
         return kernels
 

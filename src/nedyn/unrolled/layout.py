@@ -1,7 +1,7 @@
-"""Where a program's values live when it runs on ``LANES`` samples at once (structure of arrays).
+"""Where a program's values live when it runs on ``BLOCK_SAMPLES`` samples at once (structure of arrays).
 
-One scratch array ``x`` of ``rows * LANES`` doubles holds, for every lane (sample of the block),
-``x[row * LANES + lane]``: the per-sample inputs (gathered by the block function), the outputs
+One scratch array ``x`` of ``rows * BLOCK_SAMPLES`` doubles holds, for every lane (sample of the block),
+``x[row * BLOCK_SAMPLES + lane]``: the per-sample inputs (gathered by the block function), the outputs
 (scattered from it), one status per lane, the sines and cosines of the joint angles, and every
 computed value that one stretch of statements hands to a later one.  The statements are cut, in
 program order, into stretches of at most ``SEGMENT`` operations; each stretch runs as one loop over
@@ -17,8 +17,8 @@ from dataclasses import dataclass, field
 
 from nedyn.unrolled.program import Listing, Ref
 
-__all__ = ["LANES", "SEGMENT", "Layout", "layout"]
-from nedyn.unrolled.blocks import LANES
+__all__ = ["BLOCK_SAMPLES", "SEGMENT", "Layout", "layout"]
+from nedyn.unrolled.blocks import BLOCK_SAMPLES
 
 SEGMENT = 160       # operations per loop over the lanes: enough to amortise the loads, small enough to vectorise
 
@@ -85,7 +85,7 @@ def _uses(listing: Listing, stretches: list[list[int]], outputs: list[tuple[Ref,
 
 
 def layout(listing: Listing) -> Layout:
-    """The rows and stretches of ``listing`` run LANES samples at a time."""
+    """The rows and stretches of ``listing`` run BLOCK_SAMPLES samples at a time."""
     plan = Layout()
     computed = _fixed_rows(listing, plan)
     resident = set(plan.home)                           # inputs and trigonometry: in rows from the start

@@ -1,9 +1,10 @@
 """LLVM for a generated program: the bodies of the generated module's numba intrinsics.
 
-The generated module (:mod:`nedyn.unrolled.generated`) stores each program as a plain Python
+The generated module (:mod:`nedyn.unrolled.generated`) prints each program as a plain Python
 function (:mod:`nedyn.unrolled.python_source`) and declares numba intrinsics whose code generation is
-:func:`single` or :func:`lanes` here: they read the function back and emit one LLVM instruction
-per statement into the numba entry point that calls them.  Why not let numba compile the Python
+:func:`single` or :func:`lanes` here: they take the program's :class:`~nedyn.unrolled.program.Listing`
+from the module's ``LISTINGS`` and emit one LLVM instruction per statement into the numba entry
+point that calls them.  Why not let numba compile the Python
 function itself: numba's typing and lowering take about 5 ms per statement (a 1,000-statement
 function took 4-7 s to compile, 10,000 statements 51 s), while LLVM takes well under a millisecond
 per instruction (10,000 in 0.6 s) -- and the compiled code is the same straight-line arithmetic.
@@ -13,27 +14,24 @@ Sines and cosines come from a polynomial written here (Cody-Waite reduction by p
 parts, fdlibm's kernels on [-pi/4, pi/4]; within about 1 ulp of libm for |q| <= ``TRIG_LIMIT``),
 because libm's calls cannot be vectorised; beyond that limit (and for NaN and infinities) libm's.
 
-:func:`single`: one sample, straight-line.  :func:`lanes`: ``LANES`` samples at once, structure of
+:func:`single`: one sample, straight-line.  :func:`lanes`: ``BLOCK_SAMPLES`` samples at once, structure of
 arrays: every value that crosses from one stretch of statements to another lives in a row of one
-scratch array ``x`` (``x[row * LANES + lane]``), and each stretch is one loop over the lanes whose
+scratch array ``x`` (``x[row * BLOCK_SAMPLES + lane]``), and each stretch is one loop over the lanes whose
 body is plain arithmetic on loads and stores at constant offsets -- which LLVM's loop vectoriser
 turns into packed SIMD (checked in ``tests/unrolled/test_generated.py``; see docs/architecture.md).
 """
 
 from __future__ import annotations
 
-import functools
-import inspect
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 from llvmlite import ir
 from numba.core import cgutils
 
 from nedyn.kernels.common import FASTMATH, NONFINITE, OK
-from nedyn.unrolled.layout import LANES, Layout, layout
+from nedyn.unrolled.layout import BLOCK_SAMPLES, Layout, layout
 from nedyn.unrolled.program import Listing, Ref
-from nedyn.unrolled.python_source import read_function
 
 DOUBLE, INT64 = ir.DoubleType(), ir.IntType(64)
 FLAGS = tuple(sorted(FASTMATH))
@@ -45,12 +43,6 @@ SIN = (-1.66666666666666324348e-01, 8.33333333332248946124e-03, -1.9841269829857
        2.75573137070700676789e-06, -2.50507602534068634195e-08, 1.58969099521155010221e-10)
 COS = (4.16666666666666019037e-02, -1.38888888888741095749e-03, 2.48015872894767294178e-05,
        -2.75573143513906633035e-07, 2.08757232129817482790e-09, -1.13596475577881948265e-11)
-
-
-@functools.cache
-def read(function: Callable[..., Any], uniform: tuple[str, ...] = ()) -> Listing:
-    """The Listing of a generated module's program function (read from its source file)."""
-    return read_function(inspect.getsource(function), uniform)
 
 
 def _const(x: float) -> ir.Constant:
@@ -158,12 +150,13 @@ def _at(builder: ir.IRBuilder, pointer: ir.Value, index: int | ir.Value) -> ir.V
     return builder.gep(pointer, [index if isinstance(index, ir.Value) else ir.Constant(INT64, index)])
 
 
-def single(function: Callable[..., Any]) -> Callable[..., ir.Value]:
-    """Code generation of an intrinsic ``(*inputs, *outputs) -> int64 status`` running ``function``'s program once."""
+def single(listings: Mapping[str, Listing], name: str) -> Callable[..., ir.Value]:
+    """Code generation of an intrinsic ``(*inputs, *outputs) -> int64 status`` running program ``name`` once
+    (looked up in ``listings`` when numba compiles the entry point that calls it)."""
     def codegen(context: Any, builder: ir.IRBuilder, signature: Any, args: Sequence[ir.Value]) -> ir.Value:
-        listing = read(function)
+        listing = listings[name]
         names = list(listing.inputs) + list(listing.outputs)
-        arrays = {name: _pointer(context, builder, ty, v) for name, ty, v in zip(names, signature.args, args,
+        arrays = {array: _pointer(context, builder, ty, v) for array, ty, v in zip(names, signature.args, args,
                                                                                   strict=True)}
         values: list[ir.Value] = []
         trig: dict[Ref, tuple[ir.Value, ir.Value]] = {}
@@ -181,15 +174,15 @@ def single(function: Callable[..., Any]) -> Callable[..., ir.Value]:
                 values.append(pair[0] if op == "sin" else pair[1])
             else:
                 values.append(arithmetic(builder, op, [value(a) for a in operands]))
-        for name, refs in listing.outputs.items():
+        for output, refs in listing.outputs.items():
             for i, x in enumerate(refs):
-                builder.store(value(x), _at(builder, arrays[name], i))
+                builder.store(value(x), _at(builder, arrays[output], i))
         return status(builder, listing, value)
     return codegen
 
 
 def _lane_index(builder: ir.IRBuilder, row: int, lane: ir.Value) -> ir.Value:
-    return builder.add(ir.Constant(INT64, row * LANES), lane)
+    return builder.add(ir.Constant(INT64, row * BLOCK_SAMPLES), lane)
 
 
 def _trig_lanes(builder: ir.IRBuilder, x: ir.Value, plan: Layout) -> None:
@@ -198,7 +191,7 @@ def _trig_lanes(builder: ir.IRBuilder, x: ir.Value, plan: Layout) -> None:
     if not plan.trig:
         return
     big = cgutils.alloca_once_value(builder, ir.Constant(ir.IntType(1), 0))
-    with cgutils.for_range(builder, ir.Constant(INT64, LANES)) as loop:
+    with cgutils.for_range(builder, ir.Constant(INT64, BLOCK_SAMPLES)) as loop:
         flag = builder.load(big)
         for arg, sin_row, cos_row in plan.trig:
             angle = builder.load(_at(builder, x, _lane_index(builder, arg, loop.index)))
@@ -208,7 +201,7 @@ def _trig_lanes(builder: ir.IRBuilder, x: ir.Value, plan: Layout) -> None:
             flag = builder.or_(flag, builder.not_(_small(builder, angle)))
         builder.store(flag, big)
     with builder.if_then(builder.load(big), likely=False):
-        with cgutils.for_range(builder, ir.Constant(INT64, LANES)) as loop:
+        with cgutils.for_range(builder, ir.Constant(INT64, BLOCK_SAMPLES)) as loop:
             for arg, sin_row, cos_row in plan.trig:
                 angle = builder.load(_at(builder, x, _lane_index(builder, arg, loop.index)))
                 builder.store(_call(builder, "llvm.sin", angle), _at(builder, x, _lane_index(builder, sin_row,
@@ -220,7 +213,7 @@ def _trig_lanes(builder: ir.IRBuilder, x: ir.Value, plan: Layout) -> None:
 def _segment(builder: ir.IRBuilder, x: ir.Value, listing: Listing, plan: Layout, segment: int,
              uniform: dict[int, ir.Value]) -> None:
     """One stretch of statements as a loop over the lanes: loads at the top, stores at the bottom."""
-    with cgutils.for_range(builder, ir.Constant(INT64, LANES)) as loop:
+    with cgutils.for_range(builder, ir.Constant(INT64, BLOCK_SAMPLES)) as loop:
         values: dict[int, ir.Value] = dict(uniform)
         for ref in plan.loads[segment]:
             values[ref] = builder.load(_at(builder, x, _lane_index(builder, plan.home[ref], loop.index)))
@@ -238,17 +231,18 @@ def _segment(builder: ir.IRBuilder, x: ir.Value, listing: Listing, plan: Layout,
             builder.store(code, _at(builder, x, _lane_index(builder, plan.status_row, loop.index)))
 
 
-def lanes(function: Callable[..., Any], uniform: tuple[str, ...] = (), rows: int | None = None
-          ) -> Callable[..., ir.Value]:
-    """Code generation of an intrinsic ``(x, *uniform arrays) -> int64`` running ``function``'s program on the
-    LANES samples of ``x`` (rows of :func:`nedyn.unrolled.layout.layout`; ``rows`` the count the module assumed)."""
+def lanes(listings: Mapping[str, Listing], name: str, rows: int | None = None) -> Callable[..., ir.Value]:
+    """Code generation of an intrinsic ``(x, *uniform arrays) -> int64`` running program ``name`` of ``listings``
+    on the BLOCK_SAMPLES samples of ``x`` (rows of :func:`nedyn.unrolled.layout.layout`; ``rows`` the count the
+    module assumed); the uniform arrays are the program's inputs that are not per sample, in order."""
     def codegen(context: Any, builder: ir.IRBuilder, signature: Any, args: Sequence[ir.Value]) -> ir.Value:
-        listing = read(function, uniform)
+        listing = listings[name]
+        uniform = [input_ for input_, (_, per_sample) in listing.inputs.items() if not per_sample]
         plan = layout(listing)
         if rows is not None and plan.rows != rows:
             raise RuntimeError(f"{listing.name}: the layout has {plan.rows} rows, the module {rows}")
         x = _pointer(context, builder, signature.args[0], args[0])
-        arrays = {name: _pointer(context, builder, ty, v) for name, ty, v in zip(uniform, signature.args[1:],
+        arrays = {array: _pointer(context, builder, ty, v) for array, ty, v in zip(uniform, signature.args[1:],
                                                                                   args[1:], strict=True)}
         hoisted = {k: builder.load(_at(builder, arrays[operands[0]], operands[1]))
                    for k, (op, operands) in enumerate(listing.statements) if op == "in" and operands[0] in arrays}

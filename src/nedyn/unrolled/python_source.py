@@ -13,8 +13,10 @@ function of 1-D arrays (multi-dimensional outputs flat, row-major), one assignme
         return 0
 
 It runs as it stands under Python or ``numba.njit`` (with ``cos, sin, sqrt, isfinite`` from math and
-``sign`` from numpy); nedyn compiles it through LLVM instead (:mod:`nedyn.unrolled.llvm`), after
-:func:`read_function` has read it back into a Listing: what is compiled is what the file says.
+``sign`` from numpy); nedyn compiles the Listing itself through LLVM instead (:mod:`nedyn.unrolled.llvm`),
+so the text is the program's printout.  :func:`read_programs` reads a module's printouts back into
+Listings, once, when a module comes from the cache (the Listings are not stored otherwise): what is
+compiled then is what the file says.
 The status it returns: the one an assumption (``if not a > b: return 2``) declares when it fails,
 1 for a non-finite checked value, else 0.
 """
@@ -104,6 +106,17 @@ def read_function(source: str, uniform: tuple[str, ...] = ()) -> Listing:
     (function,) = ast.parse(source).body
     if not isinstance(function, ast.FunctionDef):
         raise ValueError("a generated program is one function")
+    return _read(function, uniform)
+
+
+def read_programs(module_text: str, uniform: dict[str, tuple[str, ...]]) -> dict[str, Listing]:
+    """{name: Listing} of every program a generated module's text holds (its functions without a decorator);
+    ``uniform``: each program's inputs that are the same for every sample."""
+    return {node.name: _read(node, uniform.get(node.name, ())) for node in ast.parse(module_text).body
+            if isinstance(node, ast.FunctionDef) and not node.decorator_list}
+
+
+def _read(function: ast.FunctionDef, uniform: tuple[str, ...]) -> Listing:
     names: dict[str, int] = {}
     statements: list[tuple[str, tuple]] = []
     sizes: dict[str, int] = {}

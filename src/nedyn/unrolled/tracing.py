@@ -35,10 +35,9 @@ import numpy as np
 from numba.core.dispatcher import Dispatcher
 
 from nedyn.kernels import crba, rne, rne_lanes
+from nedyn.kernels.spec import KernelSpec
 from nedyn.model.compiled import COLUMNS, PRISMATIC
 from nedyn.unrolled.program import Listing, Operand, Program, Value, _sign, assuming
-
-STATES = ("q", "qd", "qdd")
 
 
 def _zeros(shape: Any) -> np.ndarray:
@@ -104,58 +103,65 @@ def _vector(values: Sequence[Operand]) -> np.ndarray:
     return out
 
 
-def _states(program: Program, n: int, names: tuple[str, ...] = STATES) -> list[np.ndarray]:
-    return [_vector(program.input(name, n)) if name else _zeros(n) for name in names]
+def _shape(shape: tuple[int | str, ...], n: int) -> tuple[int, ...]:
+    """A KernelSpec output's per-sample shape for n joints (the generated kernels' outputs are in n and numbers)."""
+    return tuple(n if dim == "n" else int(dim) for dim in shape)
 
 
-def inverse_dynamics(model: np.ndarray, states: tuple[str, ...] = STATES, name: str = "inverse_dynamics") -> Listing:
-    """tau (n) from q, qd, qdd (``states``: an empty name is a state fixed at zero: gravity, nonlinear effects)."""
+def program_name(spec: KernelSpec, flags: tuple[bool, ...] = ()) -> str:
+    """The program of ``spec`` traced with these flag values: ``joint_loads_world``, ``joint_loads_not_world``."""
+    return "_".join([spec.program] + [name if value else f"not_{name}" for name, value in zip(spec.flag_names, flags,
+                                                                                               strict=True)])
+
+
+def trace(spec: KernelSpec, model: np.ndarray, flags: tuple[bool, ...] = (), zero: tuple[str, ...] = (),
+          name: str | None = None) -> Listing:
+    """The program of a generated kernel: ``spec.single`` run on placeholders for its states (those in ``zero``
+    held at zero: gravity torques, nonlinear effects) with these flag values; its outputs are
+    ``spec.output_names`` and ``spec.checked``'s entries are checked (model already snapped)."""
     n = model.shape[0] - 1
+    name = name or program_name(spec, flags)
     program = Program(name)
-    q, qd, qdd = _states(program, n, states)
-    tau = _zeros(n)
-    traced(rne.tau_single)(model, q, qd, qdd, tau)
-    program.output("tau", list(tau))
-    program.checks = list(tau)
-    return program.finish(name, "joint torques (N m, N) of the state " + ", ".join(s for s in states if s))
+    states = [_zeros(n) if state in zero else _vector(program.input(state, n)) for state in spec.states]
+    outputs = [_zeros(_shape(shape, n)) for shape in spec.outputs]
+    traced(spec.single)(model, *states, *outputs, *flags)
+    for output, values in zip(spec.output_names, outputs, strict=True):
+        program.output(output, list(values.ravel()))
+    named = dict(zip(spec.states + spec.output_names, states + outputs, strict=True))
+    program.checks = list(named[spec.checked].ravel())
+    given = ", ".join(s for s in spec.states if s not in zero)
+    settings = "".join(f", {flag} {value}" for flag, value in zip(spec.flag_names, flags, strict=True))
+    return program.finish(name, f"{spec.summary} of {given}{settings}")
+
+
+def variants(spec: KernelSpec) -> list[tuple[bool, ...]]:
+    """The flag values a generated kernel has a program for (one program per value of its boolean flags)."""
+    out: list[tuple[bool, ...]] = [()]
+    for _, kind in spec.flags:
+        if kind != "boolean":
+            raise ValueError(f"{spec.program}: only boolean flags are generated, not {kind}")
+        out = [v + (True,) for v in out] + [v + (False,) for v in out]
+    return out
+
+
+def inverse_dynamics(model: np.ndarray) -> Listing:
+    """tau (n) from q, qd, qdd."""
+    return trace(rne_lanes.TORQUES, model)
 
 
 def joint_loads(model: np.ndarray, world: bool) -> Listing:
     """tau (n) and the joint wrenches (n x 6: force, moment about the joint origin), world or joint axes."""
-    n = model.shape[0] - 1
-    axes = "world" if world else "local"
-    program = Program(f"joint_loads_{axes}")
-    q, qd, qdd = _states(program, n)
-    tau, loads = _zeros(n), _zeros((n, 6))
-    traced(rne.loads_single)(model, q, qd, qdd, tau, loads, world)
-    program.output("tau", list(tau))
-    program.output("loads", list(loads.ravel()))
-    program.checks = list(tau)
-    return program.finish(f"joint_loads_{axes}", f"joint torques and joint wrenches ({axes} axes)")
+    return trace(rne_lanes.LOADS, model, (world,))
 
 
 def mass_matrix(model: np.ndarray) -> Listing:
     """M (n x n, row-major) from q; the positions are checked (M does not depend on every one)."""
-    n = model.shape[0] - 1
-    program = Program("mass_matrix")
-    (q,) = _states(program, n, ("q",))
-    mass = _zeros((n, n))
-    traced(crba.crba_single)(model, q, mass)
-    program.output("mass", list(mass.ravel()))
-    program.checks = list(q)
-    return program.finish("mass_matrix", "joint-space inertia matrix, armature on the diagonal")
+    return trace(crba.MASS_MATRIX, model)
 
 
 def forward_dynamics(model: np.ndarray) -> Listing:
     """qdd (n) from q, qd, tau; the LTL pivots' tests become assumptions (SINGULAR when one fails)."""
-    n = model.shape[0] - 1
-    program = Program("forward_dynamics")
-    q, qd, tau = _states(program, n, ("q", "qd", "tau"))
-    qdd = _zeros(n)
-    traced(crba.forward_single)(model, q, qd, tau, qdd)
-    program.output("qdd", list(qdd))
-    program.checks = list(qdd)
-    return program.finish("forward_dynamics", "joint accelerations (rad/s^2, m/s^2) under the torques tau")
+    return trace(crba.FORWARD, model)
 
 
 def worst_loads(model: np.ndarray) -> Listing:
@@ -163,7 +169,7 @@ def worst_loads(model: np.ndarray) -> Listing:
     in each joint's basis rows ``bases`` (n x 3 x 3) about its bearing centre ``offset`` (n) along the axis."""
     n = model.shape[0] - 1
     program = Program("worst_loads")
-    q, qd, qdd = _states(program, n)
+    q, qd, qdd = (_vector(program.input(state, n)) for state in rne_lanes.LOADS.states)
     bases = program.input("bases", 9 * n, per_sample=False)
     offset = program.input("offset", n, per_sample=False)
     tau, loads = _zeros(n), _zeros((n, 6))
@@ -182,10 +188,14 @@ def worst_loads(model: np.ndarray) -> Listing:
                                          "|drive torque|")
 
 
+# The generic kernels a specialised robot runs generated (their KernelSpecs declare everything else).
+GENERATED = (rne_lanes.TORQUES, rne_lanes.LOADS, crba.MASS_MATRIX, crba.FORWARD)
+
+
 def kernel_programs(model: np.ndarray) -> list[Listing]:
-    """The programs the specialised robot's kernels run (model already snapped)."""
-    return [inverse_dynamics(model), joint_loads(model, True), joint_loads(model, False), mass_matrix(model),
-            forward_dynamics(model), worst_loads(model)]
+    """The programs the specialised robot's kernels run (model already snapped): each of GENERATED's for
+    each of its flag values, then the envelope's worst loads."""
+    return [trace(spec, model, flags) for spec in GENERATED for flags in variants(spec)] + [worst_loads(model)]
 
 
 PACKAGE = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))     # nedyn's own folder
