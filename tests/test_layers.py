@@ -176,3 +176,20 @@ def test_a_planted_circle_and_a_sideways_import_are_found(tmp_path):
     found = violations(package, units)
     assert "circle: nedyn.design.a -> nedyn.design.b" in found
     assert any("sideways, between symbolic and design" in line for line in found), found
+
+
+@pytest.mark.parametrize("module, planted", [
+    ("kernels", "from nedyn.unrolled.program import Program\n"),     # the generic kernels below code generation
+    ("unrolled", "from nedyn.dynamics.batch import Kernel\n"),       # code generation below the dynamics layer
+])
+def test_the_real_table_puts_code_generation_between_kernels_and_dynamics(tmp_path, module, planted):
+    units = layer_table(ARCHITECTURE.read_text(encoding="utf-8"))
+    assert units["kernels"][0] < units["unrolled"][0] < units["dynamics"][0] and "export" not in units
+    package = tmp_path / "nedyn"
+    for sub in ("kernels", "unrolled", "dynamics"):
+        (package / sub).mkdir(parents=True)
+        (package / sub / "__init__.py").write_text("")
+    (package / "__init__.py").write_text("")
+    (package / module / "extra.py").write_text(planted)
+    found = violations(package, units)
+    assert any(line.startswith(f"nedyn.{module}.extra:1 imports nedyn.") and "upward" in line for line in found), found
