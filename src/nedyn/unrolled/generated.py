@@ -138,12 +138,13 @@ def traced_programs(model: np.ndarray, snap: float) -> list[Any]:
     return programs
 
 
-def _generate(model: np.ndarray, snap: float, name: str, key: str, made: dict[str, Any]) -> str:
-    """The module's text; its programs' Listings into ``made``."""
+def _generate(model: np.ndarray, snap: float, name: str, key: str, made: dict[str, Any] | None = None) -> str:
+    """The module's text; its programs' Listings into ``made`` (when given)."""
     from nedyn.unrolled.template import module_text
 
     programs = traced_programs(model, snap)
-    made.update((listing.name, listing) for listing in programs)
+    if made is not None:
+        made.update((listing.name, listing) for listing in programs)
     return module_text(programs, model.shape[0] - 1, key, snap, name)
 
 
