@@ -2,6 +2,7 @@
 assumption with that block's status), and the generated kernels' cache key hashes every file that tracing
 runs (spatial.py included), so a change to any of them is a new key."""
 
+import dataclasses
 import inspect
 import os
 
@@ -41,7 +42,7 @@ def _line_of(function, text):
 
 
 def test_a_planted_min_fails_at_generation_naming_the_kernel_and_line(monkeypatch):
-    monkeypatch.setattr(crba, "crba_single", _planted_mass)
+    monkeypatch.setattr(crba, "MASS_MATRIX", dataclasses.replace(crba.MASS_MATRIX, single=_planted_mass))
     model = nedyn.planar_2r().compiled.array
     with pytest.raises(TracingError) as caught:
         tracing.mass_matrix(model)
@@ -61,7 +62,7 @@ def test_every_comparison_or_truth_value_outside_an_assuming_block_is_an_error(c
 
 
 def test_inside_an_assuming_block_a_comparison_is_an_assumption_with_its_status(monkeypatch):
-    monkeypatch.setattr(crba, "crba_single", _assumed_mass)
+    monkeypatch.setattr(crba, "MASS_MATRIX", dataclasses.replace(crba.MASS_MATRIX, single=_assumed_mass))
     listing = tracing.mass_matrix(nedyn.planar_2r().compiled.array)
     assert len(listing.assumptions) == 1 and listing.assumptions[0][2] == NONFINITE
     assert f"        return {NONFINITE}" in python_function(listing)
