@@ -30,7 +30,7 @@ from numba import njit
 from results import write_results
 
 import nedyn
-from nedyn.kernels import tracing
+from nedyn.unrolled import tracing
 
 URDFS = {"ur5": "ur_description/urdf/ur5_robot.urdf", "panda": "panda_description/urdf/panda.urdf",
          "talos": "talos_data/robots/talos_reduced.urdf"}

@@ -29,7 +29,7 @@ URDFS = {
 }
 
 
-# The generated-kernel tests (tests/kernels/test_generated.py, tests/export/test_c.py) compile each robot's own
+# The generated-kernel tests (tests/unrolled/test_generated.py, tests/unrolled/test_c.py) compile each robot's own
 # kernels, seconds to half a minute per robot.  By default they take the three URDFs that differ in kind -- a
 # serial arm, an arm whose fixed joints and fingers are merged and mimicked, a tree of legs -- beside random
 # chains, trees and DH arms; NEDYN_ALL_ROBOTS=1 takes every URDF above (the full run, before a release).

@@ -4,7 +4,6 @@
 from . import cli as cli
 from . import design as design
 from . import dynamics as dynamics
-from . import export as export
 from . import identification as identification
 from . import kernels as kernels
 from . import lecture as lecture
@@ -13,6 +12,7 @@ from . import model as model
 from . import plotting as plotting
 from . import simulation as simulation
 from . import symbolic as symbolic
+from . import unrolled as unrolled
 from .design import DutyCycle as DutyCycle
 from .design import LoadEnvelope as LoadEnvelope
 from .design import RatingCheck as RatingCheck
@@ -56,7 +56,6 @@ from .errors import DataFileError as DataFileError
 from .errors import ModelError as ModelError
 from .errors import ModelWarning as ModelWarning
 from .errors import OutputExistsError as OutputExistsError
-from .export import codegen as codegen
 from .identification import BaseParameters as BaseParameters
 from .identification import FourierTrajectory as FourierTrajectory
 from .identification import IdentificationWarning as IdentificationWarning
@@ -73,7 +72,6 @@ from .identification import load_data_inertia as load_data_inertia
 from .identification import parse_load_data as parse_load_data
 from .identification import regressor as regressor
 from .identification import static_poses as static_poses
-from .kernels.generated import specialize as specialize
 from .kernels.runner import get_num_threads as get_num_threads
 from .kernels.runner import set_num_threads as set_num_threads
 from .logs.log import Log as Log
@@ -98,6 +96,8 @@ from .simulation import quintic as quintic
 from .simulation import simulate as simulate
 from .simulation import spline as spline
 from .simulation import torque_profile as torque_profile
+from .unrolled.codegen import codegen as codegen
+from .unrolled.generated import specialize as specialize
 
 __version__: str
 

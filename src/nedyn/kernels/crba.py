@@ -23,6 +23,7 @@ import math
 import numpy as np
 from numba import njit
 
+from nedyn.kernels.assuming import assuming
 from nedyn.kernels.common import (
     BAD_SHAPE,
     HELPER,
@@ -179,7 +180,9 @@ def ltl_factor(model, mass):
     for k in range(n):
         scale = max(scale, abs(mass[k, k]))
     for k in range(n - 1, -1, -1):
-        if not mass[k, k] > PIVOT_RTOL * scale:
+        with assuming(SINGULAR):        # the generated kernels test it at run time (nedyn.kernels.assuming)
+            positive = mass[k, k] > PIVOT_RTOL * scale
+        if not positive:
             return SINGULAR
         d = math.sqrt(mass[k, k])
         mass[k, k] = d
@@ -266,6 +269,10 @@ def forward_block(model, q, qd, tau, fext, qdd, fext_world, start, stop):
 
 
 # The specs of the entry points (nedyn.kernels.spec).
-MASS_MATRIX = KernelSpec(crba_single, crba_block, ("q",), (("n", "n"),), overflow="mass matrix")
+MASS_MATRIX = KernelSpec(crba_single, crba_block, ("q",), (("n", "n"),), overflow="mass matrix",
+                         output_names=("mass",), program="mass_matrix",
+                         summary="joint-space inertia matrix, armature on the diagonal", checked="q")
 FORWARD = KernelSpec(forward_single, forward_block, ("q", "qd", "tau"), (("n",),),
-                     overflow="forward dynamics overflowed to a non-finite acceleration", wrenches=True)
+                     overflow="forward dynamics overflowed to a non-finite acceleration", wrenches=True,
+                     output_names=("qdd",), program="forward_dynamics",
+                     summary="joint accelerations (rad/s^2, m/s^2) under the torques tau", checked="qdd")

@@ -1,13 +1,13 @@
-"""Where a program's values live when it runs on ``LANES`` samples at once (structure of arrays).
+"""Where a program's values live when it runs on ``BLOCK_SAMPLES`` samples at once (structure of arrays).
 
-One scratch array ``x`` of ``rows * LANES`` doubles holds, for every lane (sample of the block),
-``x[row * LANES + lane]``: the per-sample inputs (gathered by the block function), the outputs
+One scratch array ``x`` of ``rows * BLOCK_SAMPLES`` doubles holds, for every lane (sample of the block),
+``x[row * BLOCK_SAMPLES + lane]``: the per-sample inputs (gathered by the block function), the outputs
 (scattered from it), one status per lane, the sines and cosines of the joint angles, and every
 computed value that one stretch of statements hands to a later one.  The statements are cut, in
 program order, into stretches of at most ``SEGMENT`` operations; each stretch runs as one loop over
-the lanes (:func:`nedyn.kernels.emit.lanes`).  Rows of values whose last use has passed are reused.
+the lanes (:func:`nedyn.unrolled.llvm.lanes`).  Rows of values whose last use has passed are reused.
 
-The module that calls the code (:mod:`nedyn.kernels.generated`) and the code generation both
+The module that calls the code (:mod:`nedyn.unrolled.generated`) and the code generation both
 compute this layout from the same Listing, so they agree on every row.
 """
 
@@ -15,10 +15,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from nedyn.kernels.program import Listing, Ref
+from nedyn.unrolled.program import Listing, Ref
 
-__all__ = ["LANES", "SEGMENT", "Layout", "layout"]
-from nedyn.kernels.blocks import LANES
+__all__ = ["BLOCK_SAMPLES", "SEGMENT", "Layout", "layout"]
+from nedyn.unrolled.blocks import BLOCK_SAMPLES
 
 SEGMENT = 160       # operations per loop over the lanes: enough to amortise the loads, small enough to vectorise
 
@@ -78,14 +78,14 @@ def _uses(listing: Listing, stretches: list[list[int]], outputs: list[tuple[Ref,
     for s, stretch in enumerate(stretches):
         for k in stretch:
             uses[s].update(a for a in listing.statements[k][1] if isinstance(a, int))
-    final = list(listing.checks) + [x for pair in listing.assumptions for x in pair] + \
+    final = list(listing.checks) + [x for a, b, _ in listing.assumptions for x in (a, b)] + \
         [ref for ref, _ in outputs if ref not in defined]
     uses[-1].update(x for x in final if isinstance(x, int))
     return uses
 
 
 def layout(listing: Listing) -> Layout:
-    """The rows and stretches of ``listing`` run LANES samples at a time."""
+    """The rows and stretches of ``listing`` run BLOCK_SAMPLES samples at a time."""
     plan = Layout()
     computed = _fixed_rows(listing, plan)
     resident = set(plan.home)                           # inputs and trigonometry: in rows from the start

@@ -1,6 +1,6 @@
 """A program as numba-compatible Python, and back: the form the generated module stores.
 
-:func:`python_function` prints a :class:`~nedyn.kernels.program.Listing` as a plain Python
+:func:`python_function` prints a :class:`~nedyn.unrolled.program.Listing` as a plain Python
 function of 1-D arrays (multi-dimensional outputs flat, row-major), one assignment per temporary::
 
     def inverse_dynamics(q, qd, qdd, tau):
@@ -13,10 +13,12 @@ function of 1-D arrays (multi-dimensional outputs flat, row-major), one assignme
         return 0
 
 It runs as it stands under Python or ``numba.njit`` (with ``cos, sin, sqrt, isfinite`` from math and
-``sign`` from numpy); nedyn compiles it through LLVM instead (:mod:`nedyn.kernels.emit`), after
-:func:`read_function` has read it back into a Listing: what is compiled is what the file says.
-The status it returns: 2 when an assumption (``if not a > b``) fails, 1 for a non-finite checked
-value, else 0.
+``sign`` from numpy); nedyn compiles the Listing itself through LLVM instead (:mod:`nedyn.unrolled.llvm`),
+so the text is the program's printout.  :func:`read_programs` reads a module's printouts back into
+Listings, once, when a module comes from the cache (the Listings are not stored otherwise): what is
+compiled then is what the file says.
+The status it returns: the one an assumption (``if not a > b: return 2``) declares when it fails,
+1 for a non-finite checked value, else 0.
 """
 
 from __future__ import annotations
@@ -24,7 +26,7 @@ from __future__ import annotations
 import ast
 import math
 
-from nedyn.kernels.program import BINARY, UNARY, Listing, Ref
+from nedyn.unrolled.program import BINARY, UNARY, Listing, Ref
 
 _OPERATORS = {"add": "+", "sub": "-", "mul": "*", "div": "/"}
 _CALLS = {"cos", "sin", "sqrt", "abs", "sign", "max"}
@@ -62,8 +64,8 @@ def python_function(listing: Listing) -> str:
     lines += [f"    x{k} = {_expression(op, args)}" for k, (op, args) in enumerate(listing.statements)]
     lines += [f"    {name}[{i}] = {_operand(x)}" for name, values in listing.outputs.items()
               for i, x in enumerate(values)]
-    for a, b in listing.assumptions:
-        lines += [f"    if not {_operand(a)} > {_operand(b)}:", "        return 2"]
+    for a, b, status in listing.assumptions:
+        lines += [f"    if not {_operand(a)} > {_operand(b)}:", f"        return {status}"]
     for x in listing.checks:
         lines += [f"    if not isfinite({_operand(x)}):", "        return 1"]
     lines.append("    return 0")
@@ -104,12 +106,23 @@ def read_function(source: str, uniform: tuple[str, ...] = ()) -> Listing:
     (function,) = ast.parse(source).body
     if not isinstance(function, ast.FunctionDef):
         raise ValueError("a generated program is one function")
+    return _read(function, uniform)
+
+
+def read_programs(module_text: str, uniform: dict[str, tuple[str, ...]]) -> dict[str, Listing]:
+    """{name: Listing} of every program a generated module's text holds (its functions without a decorator);
+    ``uniform``: each program's inputs that are the same for every sample."""
+    return {node.name: _read(node, uniform.get(node.name, ())) for node in ast.parse(module_text).body
+            if isinstance(node, ast.FunctionDef) and not node.decorator_list}
+
+
+def _read(function: ast.FunctionDef, uniform: tuple[str, ...]) -> Listing:
     names: dict[str, int] = {}
     statements: list[tuple[str, tuple]] = []
     sizes: dict[str, int] = {}
     outputs: dict[str, list[Ref]] = {}
     checks: list[Ref] = []
-    assumptions: list[tuple[Ref, Ref]] = []
+    assumptions: list[tuple[Ref, Ref, int]] = []
     for node in function.body:
         if isinstance(node, ast.Assign) and isinstance(node.targets[0], ast.Name):
             op, args = _read_value(node.value, names)
@@ -125,7 +138,9 @@ def read_function(source: str, uniform: tuple[str, ...] = ()) -> Listing:
         elif isinstance(node, ast.If):
             test = node.test.operand                                                # type: ignore[attr-defined]
             if isinstance(test, ast.Compare):
-                assumptions.append((_read_operand(test.left, names), _read_operand(test.comparators[0], names)))
+                status = node.body[0].value.value                                  # type: ignore[attr-defined]
+                assumptions.append((_read_operand(test.left, names), _read_operand(test.comparators[0], names),
+                                    int(status)))
             else:
                 checks.append(_read_operand(test.args[0], names))
     params = [a.arg for a in function.args.args]
