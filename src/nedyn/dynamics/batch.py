@@ -126,8 +126,7 @@ class Kernel:
         key = (n, flags)
         shapes = self._shapes.get(key)
         if shapes is None:
-            shapes = self._shapes[key] = tuple(tuple(_dimension(d, n, flags) for d in shape)
-                                               for shape in self.spec.outputs)
+            shapes = self._shapes[key] = self.spec.shapes(n, flags)
         return shapes
 
     def converted(self, robot: Robot, states: Sequence[ArrayLike], flags: Sequence[Any] = ()) -> Any:
@@ -199,15 +198,6 @@ def check_robot(robot: Any) -> Robot:
 def compiled_model(robot: Robot) -> CompiledModel:
     """``robot.compiled``, after :func:`check_robot`."""
     return check_robot(robot).compiled
-
-
-def _dimension(entry: int | str | Callable[..., int], n: int, flags: tuple[Any, ...]) -> int:
-    """One entry of a spec's output shape (:attr:`KernelSpec.outputs`) for ``n`` joints and these flag values."""
-    if isinstance(entry, str):
-        if entry != "n":
-            raise ValueError(f"a kernel's output dimension is an int, 'n' or a function, got {entry!r}")
-        return n
-    return entry(n, *flags) if callable(entry) else entry
 
 
 def _batch_path(kernel: Kernel, dispatch: bool) -> Callable[..., Any]:

@@ -73,6 +73,10 @@ class KernelSpec:
     summary: str = ""
     checked: str = ""
 
+    def shapes(self, n: int, flags: tuple[Any, ...] = ()) -> tuple[tuple[int, ...], ...]:
+        """The per-sample shape of each output for ``n`` joints and these flag values (:attr:`outputs` read)."""
+        return tuple(tuple(_dimension(entry, n, flags) for entry in shape) for shape in self.outputs)
+
     @property
     def ranks(self) -> tuple[int, ...]:
         """Dimensions of the single entry's array arguments after the model: states, then outputs."""
@@ -86,3 +90,12 @@ class KernelSpec:
     def entry(self) -> str:
         """The entry points' common stem: ``tau`` of ``tau_single``."""
         return str(getattr(self.single, "py_func", self.single).__name__).removesuffix("_single")
+
+
+def _dimension(entry: int | str | Callable[..., int], n: int, flags: tuple[Any, ...]) -> int:
+    """One entry of an output's shape (:attr:`KernelSpec.outputs`) for ``n`` joints and these flag values."""
+    if isinstance(entry, str):
+        if entry != "n":
+            raise ValueError(f"a kernel's output dimension is an int, 'n' or a function, got {entry!r}")
+        return n
+    return entry(n, *flags) if callable(entry) else entry

@@ -62,9 +62,13 @@ def _uniform(listing: Listing) -> tuple[str, ...]:
     return tuple(name for name, (_, per_sample) in listing.inputs.items() if not per_sample)
 
 
-def _width(shape: tuple[int | str, ...]) -> str | None:
-    """An output's second dimension in the generated text (None: a vector)."""
-    return None if len(shape) == 1 else "N" if shape[1] == "n" else str(shape[1])
+def _widths(spec: KernelSpec, n: int) -> dict[str, int | None]:
+    """Each output's second dimension for ``n`` joints (None: a vector); the same for every flag value."""
+    shapes = {spec.shapes(n, flags) for flags in variants(spec)}
+    if len(shapes) != 1:
+        raise ValueError(f"{spec.program}: the generated entry points take outputs of one shape whatever the flags")
+    (one,) = shapes
+    return {o: shape[1] if len(shape) > 1 else None for o, shape in zip(spec.output_names, one, strict=True)}
 
 
 def _programs(spec: KernelSpec) -> dict[tuple[bool, ...], str]:
@@ -93,11 +97,10 @@ def _branches(spec: KernelSpec, call: Callable[[str], list[str]], indent: str) -
     return [f"{indent}if {flag}:"] + call(programs[(True,)]) + [f"{indent}else:"] + call(programs[(False,)])
 
 
-def _single(spec: KernelSpec, listings: dict[str, Listing]) -> list[str]:
+def _single(spec: KernelSpec, listings: dict[str, Listing], n: int) -> list[str]:
     params = ", ".join(("model",) + spec.states + spec.output_names + spec.flag_names)
     shapes = [f"{s}.shape[0] != N" for s in spec.states + spec.output_names]
-    shapes += [f"{o}.shape[1] != {_width(shape)}" for o, shape in zip(spec.output_names, spec.outputs, strict=True)
-               if _width(shape)]
+    shapes += [f"{o}.shape[1] != {width}" for o, width in _widths(spec, n).items() if width]
     inner = "        " if spec.flags else "    "
 
     def call(program: str) -> list[str]:
@@ -131,10 +134,10 @@ def _rows(listing: Listing) -> str:
     return f"ROWS_{listing.name.upper()} = np.array({rows}, dtype=np.int64)"
 
 
-def _block(spec: KernelSpec, listings: dict[str, Listing]) -> list[str]:
+def _block(spec: KernelSpec, listings: dict[str, Listing], n: int) -> list[str]:
     params = ", ".join(("model",) + spec.states + spec.output_names + spec.flag_names + ("start", "stop"))
     rows = max(layout(listings[p]).rows for p in _programs(spec).values())
-    widths = {o: _width(shape) for o, shape in zip(spec.output_names, spec.outputs, strict=True)}
+    widths = _widths(spec, n)
     flat = {o: f"{o}2" if widths[o] else o for o in spec.output_names}     # (count, n, m) outputs as (count, n m)
     lines = ["", "", "@njit(**JIT)", f"def {spec.entry}_block({params}):", f"    x = np.empty({rows} * BLOCK_SAMPLES)"]
     lines += [f"    {o}2 = {o}.reshape(({o}.shape[0], N * {widths[o]}))" for o in spec.output_names if widths[o]]
@@ -161,7 +164,7 @@ def module_text(listings: list[Listing], n: int, key: str, snap: float, name: st
         parts.append("\n\n" + python_function(listing))
         parts.append("\n".join(_intrinsics(listing, listing.name in single)) + "\n\n" + _rows(listing) + "\n")
     for spec in GENERATED:
-        parts.append("\n".join(_single(spec, by_name) + _block(spec, by_name)) + "\n")
+        parts.append("\n".join(_single(spec, by_name, n) + _block(spec, by_name, n)) + "\n")
     parts.append("\n".join(_worst(by_name["worst_loads"])) + "\n")
     uniform = {listing.name: _uniform(listing) for listing in listings if _uniform(listing)}
     parts.append(f"\n\nUNIFORM = {uniform!r}     # the programs' inputs that are the same for every sample\n")

@@ -103,11 +103,6 @@ def _vector(values: Sequence[Operand]) -> np.ndarray:
     return out
 
 
-def _shape(shape: tuple[int | str, ...], n: int) -> tuple[int, ...]:
-    """A KernelSpec output's per-sample shape for n joints (the generated kernels' outputs are in n and numbers)."""
-    return tuple(n if dim == "n" else int(dim) for dim in shape)
-
-
 def program_name(spec: KernelSpec, flags: tuple[bool, ...] = ()) -> str:
     """The program of ``spec`` traced with these flag values: ``joint_loads_world``, ``joint_loads_not_world``."""
     return "_".join([spec.program] + [name if value else f"not_{name}" for name, value in zip(spec.flag_names, flags,
@@ -123,7 +118,7 @@ def trace(spec: KernelSpec, model: np.ndarray, flags: tuple[bool, ...] = (), zer
     name = name or program_name(spec, flags)
     program = Program(name)
     states = [_zeros(n) if state in zero else _vector(program.input(state, n)) for state in spec.states]
-    outputs = [_zeros(_shape(shape, n)) for shape in spec.outputs]
+    outputs = [_zeros(shape) for shape in spec.shapes(n, flags)]
     traced(spec.single)(model, *states, *outputs, *flags)
     for output, values in zip(spec.output_names, outputs, strict=True):
         program.output(output, list(values.ravel()))
