@@ -59,12 +59,9 @@ class Prepared:
 
     Every method takes the states as float64 vectors of length n and ``out``, the array(s) to fill
     (new ones when None), and returns them.  See the module docstring for what is checked.
-
-    Attributes
-    ----------
-    robot : nedyn.Robot
-    n : int
-        The number of joints (the length of every vector).
+    ``robot`` is the robot it was prepared for, ``n`` its number of joints (the length of every
+    vector); written in prose, since an attribute entry named ``n`` would be a second target of the
+    docs' many ``n`` cross-references beside :attr:`nedyn.Robot.n`.
     """
 
     def __init__(self, robot: Robot) -> None:
