@@ -17,11 +17,11 @@ import threading
 
 import numpy as np
 
-from nedyn.checks import did_you_mean
 from nedyn.cli.common import PAYLOAD_HELP, CLIError, parse_vector, read_motion, robot_from_args
 from nedyn.cli.staging import staged
 from nedyn.errors import DataFileError, excerpt
 from nedyn.io import atomic_write, check_writable, save_figure, write_table_csv
+from nedyn.model.specs import key_fields
 
 SIZE_OUTPUTS = ("report.md", "duty.csv", "torque_speed.png", "bearing_loads.png")
 ENVELOPE_OUTPUTS = ("envelope.csv", "envelope.md", "worst_states.csv")
@@ -103,21 +103,7 @@ def per_joint(tokens, what, n):
 
 def _fields(text):
     """``force=0,0,-40,frame=tool0`` -> {"force": ["0", "0", "-40"], "frame": ["tool0"]}, keys checked."""
-    fields, key = {}, None
-    for token in (t.strip() for t in text.split(",")):
-        if "=" in token:
-            key, token = (s.strip() for s in token.split("=", 1))
-            if key not in WRENCH_KEYS:
-                raise CLIError(f"--wrench {text}: unknown key {key!r} ({did_you_mean(key, WRENCH_KEYS)}"
-                               f"expected {', '.join(WRENCH_KEYS)})")
-            if key in fields:
-                raise CLIError(f"--wrench {text}: {key} given twice")
-            fields[key] = []
-        if key is None:
-            raise CLIError(f"--wrench {text}: expected key=value pairs such as force=0,0,-40,frame=tool0")
-        if token:
-            fields[key].append(token)
-    return fields
+    return key_fields(text, WRENCH_KEYS, f"--wrench {text}", "force=0,0,-40,frame=tool0", CLIError)
 
 
 def parse_wrench(text):

@@ -116,22 +116,31 @@ def _spec_file(text, what):
 PAYLOAD_KEYS = ("m", "com", "inertia", "rpy", "frame")
 
 
-def _payload_fields(text, what):
-    """``m=5,com=0,0,0.1`` -> {"m": ["5"], "com": ["0", "0", "0.1"]}: the keys checked, the values as text."""
-    fields, key = {}, None
+def key_fields(text: str, keys: tuple[str, ...], what: str, example: str,
+               error: type[Exception] = ModelError) -> dict[str, list[str]]:
+    """``m=5,com=0,0,0.1`` -> {"m": ["5"], "com": ["0", "0", "0.1"]}: comma-separated ``key=value`` pairs
+    whose values run on to the next key, each key one of ``keys`` (else ``error`` naming the nearest)
+    and given once; the values are left as text.  ``what`` opens each message, ``example`` shows the form."""
+    fields: dict[str, list[str]] = {}
+    key = None
     for token in (t.strip() for t in text.split(",")):
         if "=" in token:
             key, token = (s.strip() for s in token.split("=", 1))
-            if key not in PAYLOAD_KEYS:
-                raise ModelError(f"{what}: unknown key {key!r} ({did_you_mean(key, PAYLOAD_KEYS)}"
-                                 f"expected {', '.join(PAYLOAD_KEYS)})")
+            if key not in keys:
+                raise error(f"{what}: unknown key {key!r} ({did_you_mean(key, keys)}expected {', '.join(keys)})")
             if key in fields:
-                raise ModelError(f"{what}: {key} given twice")
+                raise error(f"{what}: {key} given twice")
             fields[key] = []
         if key is None:
-            raise ModelError(f"{what}: expected key=value pairs such as m=5,com=0,0,0.1, got {excerpt(text)}")
+            raise error(f"{what}: expected key=value pairs such as {example}, got {excerpt(text)}")
         if token:
             fields[key].append(token)
+    return fields
+
+
+def _payload_fields(text, what):
+    """The payload spec's fields (:func:`key_fields`), the mass required."""
+    fields = key_fields(text, PAYLOAD_KEYS, what, "m=5,com=0,0,0.1")
     if "m" not in fields:
         raise ModelError(f"{what}: the payload mass m=... is required")
     return fields
