@@ -11,7 +11,7 @@ machine the two-thread figures need both cores free.
 
 import numpy as np
 import pinocchio as pin
-from common import FIGURES, ratio_row, spread, ur5_path
+from common import FIGURES, ratio_row, spread, ur5_pair
 from results import write_results
 
 import nedyn
@@ -20,11 +20,7 @@ SAMPLES = 100_000
 
 
 def main():
-    robot = nedyn.from_urdf(ur5_path()).with_joint_params(viscous=0.0, coulomb=0.0)
-    model = pin.buildModelFromUrdf(ur5_path())
-    data = model.createData()
-    rng = np.random.default_rng(0)
-    q, qd, qdd = (rng.uniform(-np.pi, np.pi, (SAMPLES, robot.n)) for _ in range(3))
+    robot, model, data, q, qd, qdd = ur5_pair(SAMPLES)
     # Pinocchio takes (nv, N) Fortran-ordered arrays: the transposes of ours, no copy
     Q, V, A = q.T, qd.T, qdd.T
     out = np.zeros((robot.n, SAMPLES), order="F")

@@ -10,7 +10,7 @@ compute the same thing.  Medians of 7 runs, with the range of the ratio over the
 
 import numpy as np
 import pinocchio as pin
-from common import FIGURES, ratio_row, spread, ur5_path, value
+from common import FIGURES, ratio_row, spread, ur5_pair, value
 from results import write_results
 
 import nedyn
@@ -64,11 +64,7 @@ def controller_step(robot, q, qd):
 
 
 def main():
-    robot = nedyn.from_urdf(ur5_path()).with_joint_params(viscous=0.0, coulomb=0.0)
-    model = pin.buildModelFromUrdf(ur5_path())
-    data = model.createData()
-    rng = np.random.default_rng(0)
-    q, qd, qdd = (rng.uniform(-np.pi, np.pi, robot.n) for _ in range(3))
+    robot, model, data, q, qd, qdd = ur5_pair()
     # compile (or load the cache) and check both libraries agree before timing them
     np.testing.assert_allclose(nedyn.inverse_dynamics(robot, q, qd, qdd), pin.rnea(model, data, q, qd, qdd),
                                rtol=1e-10, atol=1e-10)

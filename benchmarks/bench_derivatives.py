@@ -20,7 +20,7 @@ import tempfile
 
 import numpy as np
 import pinocchio as pin
-from common import FIGURES, ratio_row, spread, ur5_path, value
+from common import FIGURES, ratio_row, spread, ur5_pair, ur5_path, value
 from results import write_results
 
 import nedyn
@@ -124,11 +124,7 @@ def main():
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--skip-compile", action="store_true")
     args = parser.parse_args()
-    robot = nedyn.from_urdf(ur5_path()).with_joint_params(viscous=0.0, coulomb=0.0)
-    model = pin.buildModelFromUrdf(ur5_path())
-    data = model.createData()
-    rng = np.random.default_rng(0)
-    q, qd, qdd = (rng.uniform(-np.pi, np.pi, robot.n) for _ in range(3))
+    robot, model, data, q, qd, qdd = ur5_pair()
     tau = pin.rnea(model, data, q, qd, qdd).copy()
     # compile (or load the cache) and check both libraries agree before timing them
     np.testing.assert_allclose(nedyn.inverse_dynamics_derivatives(robot, q, qd, qdd).dtau_dq,

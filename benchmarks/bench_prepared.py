@@ -14,7 +14,7 @@ import timeit
 
 import numpy as np
 import pinocchio as pin
-from common import FIGURES, record, ur5_path
+from common import FIGURES, record, ur5_pair
 from results import write_results
 
 import nedyn
@@ -40,11 +40,7 @@ def paired(ours, theirs, number=N, rounds=ROUNDS):
 
 
 def main():
-    robot = nedyn.from_urdf(ur5_path()).with_joint_params(viscous=0.0, coulomb=0.0)
-    model = pin.buildModelFromUrdf(ur5_path())
-    data = model.createData()
-    rng = np.random.default_rng(0)
-    q, qd, qdd = (rng.uniform(-np.pi, np.pi, robot.n) for _ in range(3))
+    robot, model, data, q, qd, qdd = ur5_pair()
     tau, mass, wrench = np.empty(robot.n), np.empty((robot.n, robot.n)), np.empty((robot.n, 6))
     print(f"prepared calls (UR5, {robot.n} joints; median ratio of {ROUNDS} rounds x {N} calls, out= given)")
     for kind, arm in (("generic", nedyn.prepare(robot)), ("specialised", nedyn.prepare(nedyn.specialize(robot)))):

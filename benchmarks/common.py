@@ -24,6 +24,21 @@ def ur5_path():
     return os.path.join(robots_dir(), "ur_description", "urdf", "ur5_robot.urdf")
 
 
+def ur5_pair(samples=None):
+    """The UR5 in nedyn (friction zero: Pinocchio's model has none) and in Pinocchio (model, data), and random
+    states q, qd, qdd in [-pi, pi], ``(n,)`` each or ``(samples, n)``: (robot, model, data, q, qd, qdd)."""
+    import pinocchio as pin
+
+    import nedyn
+
+    robot = nedyn.from_urdf(ur5_path()).with_joint_params(viscous=0.0, coulomb=0.0)
+    model = pin.buildModelFromUrdf(ur5_path())
+    rng = np.random.default_rng(0)
+    shape = robot.n if samples is None else (samples, robot.n)
+    q, qd, qdd = (rng.uniform(-np.pi, np.pi, shape) for _ in range(3))
+    return robot, model, model.createData(), q, qd, qdd
+
+
 def per_call(fn, number=2000, repeat=7):
     """Median seconds per call of ``fn()`` over ``repeat`` runs of ``number`` calls."""
     fn()
