@@ -14,6 +14,7 @@ are and takes :class:`Tabular`'s ``table()``, ``to_csv()`` and ``to_dataframe()`
 from __future__ import annotations
 
 import csv
+import hashlib
 import io
 import os
 import stat
@@ -212,3 +213,13 @@ def save_figure(fig: Figure, path: StrPath, force: bool = False, **kwargs: Any) 
     buf = io.BytesIO()
     fig.savefig(buf, format=os.path.splitext(path)[1].lstrip(".") or "png", **kwargs)
     atomic_write(path, buf.getvalue(), force)
+
+
+def file_sha256(path: str | os.PathLike[str]) -> str:
+    """The SHA-256 of a file's bytes, in hex (read in 1 MiB blocks: inputs of any size), for the reports'
+    record of their input files."""
+    digest = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()

@@ -9,7 +9,6 @@ their sha256, options, nedyn's version) that the reports open with.
 
 from __future__ import annotations
 
-import hashlib
 import logging
 import os
 import re
@@ -20,7 +19,7 @@ import numpy as np
 from nedyn.cli.common import PAYLOAD_HELP, CLIError, parse_vector, read_motion, robot_from_args
 from nedyn.cli.staging import staged
 from nedyn.errors import DataFileError, excerpt
-from nedyn.io import atomic_write, check_writable, save_figure, write_table_csv
+from nedyn.io import atomic_write, check_writable, file_sha256, save_figure, write_table_csv
 from nedyn.model.specs import key_fields
 
 SIZE_OUTPUTS = ("report.md", "duty.csv", "torque_speed.png", "bearing_loads.png")
@@ -152,18 +151,9 @@ def wrench_array(robot, t, specs):
     return out
 
 
-def sha256(path):
-    """The sha256 of a file's bytes (hex)."""
-    digest = hashlib.sha256()
-    with open(path, "rb") as fh:
-        for block in iter(lambda: fh.read(1 << 20), b""):
-            digest.update(block)
-    return digest.hexdigest()
-
-
 def file_entry(path):
     """``name (sha256 ...)`` of an input file."""
-    return f"{os.path.basename(path)} (sha256 {sha256(path)})"
+    return f"{os.path.basename(path)} (sha256 {file_sha256(path)})"
 
 
 def common_inputs(args, robot, offsets):

@@ -10,13 +10,13 @@ their sha256 and nedyn's version; the method.
 
 from __future__ import annotations
 
-import hashlib
 import os
 from typing import Any
 
 import numpy as np
 
 from nedyn import __version__
+from nedyn.io import file_sha256
 
 _UNITS = {"mass": "kg", "com_x": "m", "com_y": "m", "com_z": "m"}
 
@@ -169,23 +169,15 @@ def _validation(est):
     return lines + [""]
 
 
-def _digest(path):
-    h = hashlib.sha256()
-    with open(path, "rb") as fh:
-        for chunk in iter(lambda: fh.read(1 << 20), b""):
-            h.update(chunk)
-    return h.hexdigest()
-
-
 def _files(est, inputs):
     paths = [p for p in dict.fromkeys(list(inputs) + list((est.diagnostics or {}).get("sources", []))) if p]
     lines = ["## Files and software", "", "| file | sha256 |", "|---|---|"]
     for path in paths:
         if os.path.isdir(path):             # a ROS 2 bag folder: each of its files
             for root, _, names in sorted(os.walk(path)):
-                lines += [f"| {os.path.join(root, n)} | {_digest(os.path.join(root, n))} |" for n in sorted(names)]
+                lines += [f"| {os.path.join(root, n)} | {file_sha256(os.path.join(root, n))} |" for n in sorted(names)]
         elif os.path.isfile(path):
-            lines.append(f"| {path} | {_digest(path)} |")
+            lines.append(f"| {path} | {file_sha256(path)} |")
     return lines + ["", f"nedyn {__version__}.", ""]
 
 
