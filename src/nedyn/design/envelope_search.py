@@ -33,12 +33,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from nedyn.dynamics.batch import fail
 from nedyn.dynamics.components import axis_bases, split_loads
-from nedyn.dynamics.inputs import states_and_wrenches
-from nedyn.kernels import rne_lanes as _lanes
-from nedyn.kernels.rne import STATES, TORQUE_OVERFLOW
-from nedyn.kernels.runner import watched_call
+from nedyn.dynamics.worst_loads import QUANTITIES, best_order, keep_best, worst_bearing_loads
 
 if TYPE_CHECKING:
     from collections.abc import Callable
@@ -47,9 +43,6 @@ if TYPE_CHECKING:
 
     from nedyn.model.robot import Robot
 
-#: the envelope's quantities: the torque along the axis (the gear's output torque), axial and radial
-#: force, tilting moment about the bearing centre, and the drive torque tau (friction and armature in)
-QUANTITIES = ("torque", "axial", "radial", "tilting", "drive_torque")
 STREAMS = 2          # independent sample streams of one seed, whose refined worst values must agree
 STEP = 1e-6            # central-difference step, in units of each coordinate's range
 LONGEST_STEP = 0.5     # the longest step in any coordinate, in units of its range
@@ -92,12 +85,6 @@ def sample_values(robot, q, qd, qdd, offset, f_ext=None, f_ext_axes="world"):
     return values
 
 
-def _top(values, index, keep):
-    """The ``keep`` largest along the last axis, by value and then by lower index: (values, index)."""
-    order = np.lexsort((index, -values), axis=-1)[..., :keep]
-    return np.take_along_axis(values, order, axis=-1), np.take_along_axis(index, order, axis=-1)
-
-
 def chunk_top(robot: Robot, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, offset: ArrayLike, keep: int = 1,
               f_ext: ArrayLike | None = None, f_ext_axes: str = "world"
               ) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
@@ -107,7 +94,7 @@ def chunk_top(robot: Robot, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, offset:
         return worst_bearing_loads(robot, q, qd, qdd, axis_bases(robot), np.asarray(offset, dtype=float), keep)
     values = sample_values(robot, q, qd, qdd, np.asarray(offset, dtype=float), f_ext, f_ext_axes)
     index = np.broadcast_to(np.arange(values.shape[-1]), values.shape)
-    best, where = _top(values, index, keep)
+    best, where = keep_best(values, index, keep)
     pad = keep - best.shape[-1]
     if pad > 0:
         best = np.concatenate([best, np.full(best.shape[:-1] + (pad,), -np.inf)], axis=-1)
@@ -198,7 +185,7 @@ class Reduction:
         values = np.concatenate([self.values[s], values], axis=2)
         index = np.concatenate([self.index[s], index], axis=2)
         states = np.concatenate([self.states[s], states], axis=2)
-        order = np.lexsort((index, -values), axis=2)[..., : self.keep]
+        order = best_order(values, index, self.keep)
         self.values[s] = np.take_along_axis(values, order, axis=2)
         self.index[s] = np.take_along_axis(index, order, axis=2)
         self.states[s] = np.take_along_axis(states, order[..., None], axis=2)
@@ -211,41 +198,6 @@ class Reduction:
     def best(self, stream: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """(values (5, n), states (5, n, 3n)): the best sample of each quantity and joint so far."""
         return self.values[stream][..., 0].copy(), self.states[stream][:, :, 0].copy()
-
-
-def worst_bearing_loads(robot, q, qd, qdd, bases, offset, keep=1):
-    """The per-joint ``keep`` worst of each quantity over a batch, and the samples, reduced in the compiled kernel.
-
-    What :func:`joint_loads` and the bearing split (:func:`nedyn.bearing_loads`) give, reduced
-    inside the compiled kernel: nothing per sample is stored.  ``q, qd, qdd`` (m, n); ``bases``
-    (n, 3, 3) each joint's rows (u, v, a) with a its axis; ``offset`` (n,) the bearing centres along
-    the axes (m).  Returns ``(values (5, n, keep), index (5, n, keep))``; chunks run on the thread pool.
-    """
-    from nedyn.kernels.runner import map_chunks
-
-    model = robot.compiled.array
-    n = model.shape[0] - 1
-    batch, flat, _ = states_and_wrenches((q, qd, qdd), STATES, n, None)
-    bases, offset = np.ascontiguousarray(bases, dtype=float), np.ascontiguousarray(offset, dtype=float)
-    count = flat[0].shape[0]
-    shape = (len(QUANTITIES), n, keep)
-    # a specialised robot's generated block (nedyn.specialize) has the generic one's arguments
-    block = _lanes.worst_lanes_block if robot.generated is None else robot.generated.block_for(_lanes.worst_lanes_block)
-
-    def part(start, stop):
-        best, where = np.full(shape, -np.inf), np.full(shape, -1, dtype=np.int64)
-        status, sample = watched_call(block, (model, *flat, bases, offset, best, where), start, stop)
-        return status, sample, best, where
-
-    parts = map_chunks(part, count)
-    for status, sample, _, _ in parts:
-        if status:
-            fail(status, STATES, flat, sample, batch, TORQUE_OVERFLOW)
-    values = np.concatenate([p[2] for p in parts], axis=2)
-    index = np.concatenate([p[3] for p in parts], axis=2)
-    index = np.where(index >= 0, index, np.iinfo(np.int64).max)      # empty slots sort last
-    best, where = _top(values, index, keep)
-    return best, np.where(np.isfinite(best), where, -1)
 
 
 # --- refinement: the bounded climb from every kept candidate ----------------------------------------

@@ -1,4 +1,4 @@
-"""Batched inverse dynamics, eight samples abreast: torques, joint wrenches, and their worst bearing loads.
+"""Batched inverse dynamics, eight samples abreast: torques and joint wrenches.
 
 The same per-body steps as :mod:`nedyn.kernels.rne` (``joint_transform``, ``body_motion``,
 ``body_wrench``, ``joint_torque``, ``parent_share``), applied to a block of ``LANES`` samples
@@ -8,10 +8,9 @@ loop is compiled apart for the two commonest joint kinds (revolute about +z and 
 a constant at those call sites, so their loop has no branch; measured 27 % faster than one loop
 for every kind) and once more for the rest.  The sines and cosines are taken first, in their own loop.
 
-Three blocks share the pass (``lanes_pass``): torques (the common batch), torques and joint
-wrenches (``joint_loads`` without external wrenches), and the per-joint K worst bearing loads and
-torques of a batch -- the workspace envelope's reduction, done where the wrenches are computed so
-that nothing per sample leaves the kernel.
+Blocks share the pass (``lanes_pass``): torques (the common batch), torques and joint wrenches
+(``joint_loads`` without external wrenches) here, and the workspace envelope's reduction of the
+wrenches to their K worst bearing loads in :mod:`nedyn.kernels.worst_loads`.
 """
 
 import math
@@ -61,7 +60,7 @@ TAU = Q
 
 
 @njit(**INLINE)
-def _get(ws, row, k, lane):
+def lane_vector(ws, row, k, lane):
     """The 3-vector in rows row..row+2 of slot k, one lane."""
     return (ws[k, row, lane], ws[k, row + 1, lane], ws[k, row + 2, lane])
 
@@ -76,7 +75,7 @@ def _put(ws, row, k, lane, v):
 @njit(**INLINE)
 def _get_mat(ws, row, k, lane):
     """The 3x3 matrix in rows row..row+8 of slot k (row-major), one lane."""
-    return (_get(ws, row, k, lane), _get(ws, row + 3, k, lane), _get(ws, row + 6, k, lane))
+    return (lane_vector(ws, row, k, lane), lane_vector(ws, row + 3, k, lane), lane_vector(ws, row + 6, k, lane))
 
 
 @njit(**INLINE)
@@ -104,7 +103,8 @@ def _forward_lanes(kind, i, k, kp, model, ws):
     for lane in range(LANES):
         r, pk = joint_transform(r0, p0, u, kind, ws[k, Q, lane], ws[k, COS, lane], ws[k, SIN, lane])
         wk, wdk, ak = body_motion(r, pk, u, prismatic, ws[k, QD, lane], ws[k, QDD, lane],
-                                  _get(ws, W, kp, lane), _get(ws, WD, kp, lane), _get(ws, A, kp, lane))
+                                  lane_vector(ws, W, kp, lane), lane_vector(ws, WD, kp, lane),
+                                  lane_vector(ws, A, kp, lane))
         fk, nk = body_wrench(m, c, inertia, wk, wdk, ak)
         _put_mat(ws, ROT, k, lane, r)
         _put(ws, POS, k, lane, pk)
@@ -121,12 +121,12 @@ def _backward_lanes(prismatic, i, k, kp, model, ws):
     _, _, u, _ = joint_geometry(model, i)
     friction = joint_friction(model, i)
     for lane in range(LANES):
-        fk, nk = _get(ws, F, k, lane), _get(ws, NM, k, lane)
+        fk, nk = lane_vector(ws, F, k, lane), lane_vector(ws, NM, k, lane)
         ws[k, TAU, lane] = joint_torque(u, prismatic, fk, nk, ws[k, QD, lane], ws[k, QDD, lane], friction)
         if kp > 0:
-            f_add, n_add = parent_share(_get_mat(ws, ROT, k, lane), _get(ws, POS, k, lane), fk, nk)
-            _put(ws, F, kp, lane, vadd(_get(ws, F, kp, lane), f_add))
-            _put(ws, NM, kp, lane, vadd(_get(ws, NM, kp, lane), n_add))
+            f_add, n_add = parent_share(_get_mat(ws, ROT, k, lane), lane_vector(ws, POS, k, lane), fk, nk)
+            _put(ws, F, kp, lane, vadd(lane_vector(ws, F, kp, lane), f_add))
+            _put(ws, NM, kp, lane, vadd(lane_vector(ws, NM, kp, lane), n_add))
 
 
 @njit(**INLINE)
@@ -154,7 +154,7 @@ def lanes_pass(model, q, qd, qdd, first, stop, ws):
 
 
 @njit(**INLINE)
-def _bad_lane(ws, n, first, stop):
+def bad_lane(ws, n, first, stop):
     """The first sample of the block whose torques are not finite, or -1."""
     for lane in range(min(LANES, stop - first)):
         for i in range(n):
@@ -170,7 +170,7 @@ def tau_lanes_block(model, q, qd, qdd, tau, start, stop):
     ws = lanes_workspace(model)
     for first in range(start, stop, LANES):
         lanes_pass(model, q, qd, qdd, first, stop, ws)
-        bad = _bad_lane(ws, n, first, stop)
+        bad = bad_lane(ws, n, first, stop)
         if bad >= 0:
             return NONFINITE, bad
         for lane in range(min(LANES, stop - first)):
@@ -197,7 +197,7 @@ def loads_lanes_block(model, q, qd, qdd, tau, loads, loads_world, start, stop):
     ws = lanes_workspace(model)
     for first in range(start, stop, LANES):
         lanes_pass(model, q, qd, qdd, first, stop, ws)
-        bad = _bad_lane(ws, n, first, stop)
+        bad = bad_lane(ws, n, first, stop)
         if bad >= 0:
             return NONFINITE, bad
         if loads_world:
@@ -205,7 +205,7 @@ def loads_lanes_block(model, q, qd, qdd, tau, loads, loads_world, start, stop):
         for lane in range(min(LANES, stop - first)):
             s = first + lane
             for i in range(n):
-                fk, nk = _get(ws, F, i + 1, lane), _get(ws, NM, i + 1, lane)
+                fk, nk = lane_vector(ws, F, i + 1, lane), lane_vector(ws, NM, i + 1, lane)
                 if loads_world:
                     rw = _get_mat(ws, ROT_W, i + 1, lane)
                     fk, nk = mv(rw, fk), mv(rw, nk)
@@ -213,61 +213,6 @@ def loads_lanes_block(model, q, qd, qdd, tau, loads, loads_world, start, stop):
                 for r in range(3):
                     loads[s, i, r] = fk[r]
                     loads[s, i, 3 + r] = nk[r]
-    return OK, 0
-
-
-@njit(**HELPER)
-def bearing_split(basis, prismatic, d, fk, nk):
-    """(|torque|, |axial|, radial, tilting) of a joint wrench (joint frame) in the joint's basis rows (u, v, a),
-    the moment taken about the bearing centre ``d`` along the axis: n - d (a x f)."""
-    fu, fv, fa = mv(basis, fk)
-    mu, mv_, ma = mv(basis, nk)
-    mu, mv_ = mu + d * fv, mv_ - d * fu
-    return abs(fa if prismatic else ma), abs(fa), math.sqrt(fu * fu + fv * fv), math.sqrt(mu * mu + mv_ * mv_)
-
-
-@njit(**HELPER)
-def insert_best(best, where, quantity, i, value, sample):
-    """Insert ``value`` of ``sample``, larger than the last kept, into the descending list best[quantity, i, :]
-    (and where[...]); an equal value goes after the ones already kept (the earlier sample first)."""
-    p = best.shape[2] - 1
-    while p > 0 and value > best[quantity, i, p - 1]:
-        best[quantity, i, p] = best[quantity, i, p - 1]
-        where[quantity, i, p] = where[quantity, i, p - 1]
-        p -= 1
-    best[quantity, i, p] = value
-    where[quantity, i, p] = sample
-
-
-@njit(**JIT)
-def worst_lanes_block(model, q, qd, qdd, bases, offset, best, where, start, stop):
-    """The K largest |torque|, |axial|, radial, tilting and |drive torque| of every joint over samples
-    start..stop-1 into best (5, n, K), descending, and their samples into where (5, n, K); ``bases``
-    (n, 3, 3) holds each joint's rows (u, v, a), ``offset`` (n,) its bearing centre along a (m).  The
-    drive torque is tau, the torque is the wrench's component along the axis (tau without the joint's
-    friction and armature).  Returns (status, first bad sample)."""
-    n = n_bodies(model)
-    ws = lanes_workspace(model)
-    last = best.shape[2] - 1
-    floor = best[:, :, last].copy()      # the smallest value kept: the one comparison most samples need
-    for first in range(start, stop, LANES):
-        lanes_pass(model, q, qd, qdd, first, stop, ws)
-        bad = _bad_lane(ws, n, first, stop)
-        if bad >= 0:
-            return NONFINITE, bad
-        for i in range(n):
-            basis = ((bases[i, 0, 0], bases[i, 0, 1], bases[i, 0, 2]), (bases[i, 1, 0], bases[i, 1, 1], bases[i, 1, 2]),
-                     (bases[i, 2, 0], bases[i, 2, 1], bases[i, 2, 2]))
-            prismatic = joint_kind(model, i) == PRISMATIC
-            for lane in range(min(LANES, stop - first)):
-                t, a, r, m = bearing_split(basis, prismatic, offset[i], _get(ws, F, i + 1, lane),
-                                           _get(ws, NM, i + 1, lane))
-                d = abs(ws[i + 1, TAU, lane])
-                if t > floor[0, i] or a > floor[1, i] or r > floor[2, i] or m > floor[3, i] or d > floor[4, i]:
-                    for quantity, value in enumerate((t, a, r, m, d)):
-                        if value > floor[quantity, i]:
-                            insert_best(best, where, quantity, i, value, first + lane)
-                            floor[quantity, i] = best[quantity, i, last]
     return OK, 0
 
 

@@ -11,7 +11,7 @@ are compiled once, in nedyn's own cache.
 from numba import njit
 
 from nedyn.kernels.common import HELPER, OK
-from nedyn.kernels.rne_lanes import insert_best
+from nedyn.kernels.worst_loads import enter_best, enters
 
 # Samples per block of the generated batch kernels (four AVX2 vectors of doubles per row; the generic
 # eight-lane kernel's width is rne_lanes.LANES).  Defined here, in the module whose compiled
@@ -48,13 +48,13 @@ def lane_status(x, row, first, stop):
 
 @njit(**HELPER)
 def reduce_worst(x, row, best, where, first, stop):
-    """best (5, n, K) and where (5, n, K), each list descending, updated with the lanes' values ``x`` rows
-    row + 5 i + k (joint i, quantity k), as the generic ``worst_lanes_block`` keeps them: a value enters
-    when it exceeds the last one kept, and an equal value goes after those kept (the earlier sample first)."""
-    n, last = best.shape[1], best.shape[2] - 1
+    """best (Q, n, K) and where (Q, n, K), each list descending, updated with the lanes' values, ``x`` rows
+    row + Q i + k (joint i, quantity k), by the rule the generic block keeps them by
+    (:func:`nedyn.kernels.worst_loads.enters`, :func:`~nedyn.kernels.worst_loads.enter_best`)."""
+    quantities, n, last = best.shape[0], best.shape[1], best.shape[2] - 1
     for lane in range(min(BLOCK_SAMPLES, stop - first)):
         for i in range(n):
-            for k in range(5):
-                v = x[(row + 5 * i + k) * BLOCK_SAMPLES + lane]
-                if v > best[k, i, last]:
-                    insert_best(best, where, k, i, v, first + lane)
+            for k in range(quantities):
+                v = x[(row + quantities * i + k) * BLOCK_SAMPLES + lane]
+                if enters(v, best[k, i, last]):
+                    enter_best(best, where, k, i, v, first + lane)

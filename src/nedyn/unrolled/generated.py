@@ -51,8 +51,9 @@ import numpy as np
 
 from nedyn.checks import non_negative
 from nedyn.errors import CacheWarning
-from nedyn.kernels import rne_lanes, spec
+from nedyn.kernels import spec
 from nedyn.kernels.spec import KernelSpec
+from nedyn.kernels.worst_loads import WORST
 from nedyn.unrolled import cache_files
 from nedyn.unrolled.python_source import read_programs
 
@@ -175,7 +176,7 @@ class GeneratedKernels:
             id(spec): dataclasses.replace(spec, single=getattr(module, f"{spec.entry}_single"),
                                           block=getattr(module, f"{spec.entry}_block"), wrenches=False)
             for spec in GENERATED}
-        self._blocks = {id(rne_lanes.worst_lanes_block): module.worst_block}
+        self._blocks = {id(WORST.block): getattr(module, f"{WORST.entry}_block")}
 
     def spec_for(self, generic: KernelSpec) -> KernelSpec | None:
         """The generated spec that replaces ``generic``, or None (then the generic kernel runs)."""

@@ -9,9 +9,9 @@ each one's entry names, states, outputs and flags are read from its spec: ``tau_
 ``rne_lanes.TORQUES`` (program inverse_dynamics), ``loads_*`` for ``rne_lanes.LOADS``
 (joint_loads_world and joint_loads_not_world, by the flag), ``crba_*`` for ``crba.MASS_MATRIX``,
 ``forward_*`` for ``crba.FORWARD`` (without external wrenches); ``worst_block`` replaces
-``rne_lanes.worst_lanes_block`` (program worst_loads).  The intrinsics compile the programs'
-Listings, which the module's ``LISTINGS`` holds once :mod:`nedyn.unrolled.generated` has loaded it;
-the plain functions are their printouts.
+``worst_loads.worst_lanes_block``, its parameters and program read from ``worst_loads.WORST``.  The
+intrinsics compile the programs' Listings, which the module's ``LISTINGS`` holds once
+:mod:`nedyn.unrolled.generated` has loaded it; the plain functions are their printouts.
 
 ``*_single(model, *states, *outputs[, world])`` checks the lengths (BAD_SHAPE) and runs the program;
 ``*_block(model, *states, *outputs[, world], start, stop)`` runs it BLOCK_SAMPLES samples at a time through
@@ -26,6 +26,7 @@ from __future__ import annotations
 from collections.abc import Callable
 
 from nedyn.kernels.spec import KernelSpec
+from nedyn.kernels.worst_loads import WORST, ReductionSpec
 from nedyn.literals import python_literal
 from nedyn.unrolled.layout import layout
 from nedyn.unrolled.program import Listing
@@ -144,11 +145,13 @@ def _block(spec: KernelSpec, listings: dict[str, Listing]) -> list[str]:
     return lines + ["    return OK, 0"]
 
 
-def _worst(listing: Listing) -> list[str]:
-    lines = ["", "", "@njit(**JIT)", "def worst_block(model, q, qd, qdd, bases, offset, best, where, start, stop):",
+def _worst(spec: ReductionSpec, listing: Listing) -> list[str]:
+    """The generated reduction: the spec's parameters, its program over each block, the lanes into the K best."""
+    best, where = spec.kept
+    lines = ["", "", "@njit(**JIT)", f"def {spec.entry}_block({', '.join(spec.parameters)}):",
              f"    x = np.empty({layout(listing).rows} * BLOCK_SAMPLES)",
              "    for first in range(start, stop, BLOCK_SAMPLES):"]
-    lines += _lanes_body(listing, {}, "        ", "reduce_worst(x, {row}, best, where, first, stop)")
+    lines += _lanes_body(listing, {}, "        ", f"reduce_worst(x, {{row}}, {best}, {where}, first, stop)")
     return lines + ["    return OK, 0"]
 
 
@@ -162,7 +165,7 @@ def module_text(listings: list[Listing], n: int, key: str, snap: float, name: st
         parts.append("\n".join(_intrinsics(listing, listing.name in single)) + "\n\n" + _rows(listing) + "\n")
     for spec in GENERATED:
         parts.append("\n".join(_single(spec, by_name) + _block(spec, by_name)) + "\n")
-    parts.append("\n".join(_worst(by_name["worst_loads"])) + "\n")
+    parts.append("\n".join(_worst(WORST, by_name[WORST.program])) + "\n")
     uniform = {listing.name: _uniform(listing) for listing in listings if _uniform(listing)}
     parts.append(f"\n\nUNIFORM = {uniform!r}     # the programs' inputs that are the same for every sample\n")
     return "".join(parts)

@@ -36,6 +36,7 @@ from numba.core.dispatcher import Dispatcher
 
 from nedyn.kernels import crba, rne, rne_lanes
 from nedyn.kernels.spec import KernelSpec
+from nedyn.kernels.worst_loads import WORST, worst_values
 from nedyn.model.compiled import COLUMNS, PRISMATIC
 from nedyn.unrolled.program import Listing, Operand, Program, Value, _sign, assuming
 
@@ -165,27 +166,26 @@ def forward_dynamics(model: np.ndarray) -> Listing:
 
 
 def worst_loads(model: np.ndarray) -> Listing:
-    """Per joint (|torque|, |axial|, radial, tilting) of the joint wrench and |tau| (the envelope's quantities),
-    in each joint's basis rows ``bases`` (n x 3 x 3) about its bearing centre ``offset`` (n) along the axis."""
+    """Per joint the envelope's quantities (:func:`nedyn.kernels.worst_loads.worst_values` of its wrench and tau),
+    in each joint's basis rows ``bases`` (n x 3 x 3) about its bearing centre ``offset`` (n) along the axis:
+    the program of :data:`~nedyn.kernels.worst_loads.WORST`, whose inputs it names."""
     n = model.shape[0] - 1
-    program = Program("worst_loads")
-    q, qd, qdd = (_vector(program.input(state, n)) for state in rne_lanes.LOADS.states)
-    bases = program.input("bases", 9 * n, per_sample=False)
-    offset = program.input("offset", n, per_sample=False)
+    program = Program(WORST.program)
+    q, qd, qdd = (_vector(program.input(state, n)) for state in WORST.states)
+    sizes = {"bases": 9 * n, "offset": n}
+    bases, offset = (program.input(name, sizes[name], per_sample=False) for name in WORST.uniform)
     tau, loads = _zeros(n), _zeros((n, 6))
     traced(rne.loads_single)(model, q, qd, qdd, tau, loads, False)
-    split = traced(rne_lanes.bearing_split)
+    step = traced(worst_values)
     values: list[Operand] = []
     for i in range(n):
         b = bases[9 * i: 9 * i + 9]
         basis = ((b[0], b[1], b[2]), (b[3], b[4], b[5]), (b[6], b[7], b[8]))
         prismatic = int(model[i, COLUMNS["joint_kind"]]) == PRISMATIC
-        values.extend(split(basis, prismatic, offset[i], tuple(loads[i, :3]), tuple(loads[i, 3:])))
-        values.append(abs(tau[i]))          # the drive torque: tau, with the joint's friction and armature
+        values.extend(step(basis, prismatic, offset[i], tuple(loads[i, :3]), tuple(loads[i, 3:]), tau[i]))
     program.output("values", values)
     program.checks = list(values)
-    return program.finish("worst_loads", "per joint |torque|, |axial|, radial, tilting of the joint wrench, "
-                                         "|drive torque|")
+    return program.finish(WORST.program, WORST.summary)
 
 
 # The generic kernels a specialised robot runs generated (their KernelSpecs declare everything else).
