@@ -1,5 +1,6 @@
 """The layers of docs/architecture.md hold: no import runs from a lower floor to a higher one or
-between two packages of one floor, and no modules import each other in a circle.
+between two packages of one floor, no unit imports one that the forbidden pairs keep it from, and no
+modules import each other in a circle.
 
 The table is read from docs/architecture.md (between the ``layers:begin`` and ``layers:end``
 markers), the way tests/test_error_catalogue.py reads docs/errors.md; every import is read from
@@ -29,6 +30,17 @@ def layer_table(text):
             continue
         units[cells[1]] = (int(cells[0]), re.findall(r"`([\w.]+)`", cells[2]))
     return units
+
+
+def forbidden_pairs(text):
+    """{unit: {units it may not import}} from the table between the ``forbidden`` markers."""
+    block = text.split("<!-- forbidden:begin -->", 1)[1].split("<!-- forbidden:end -->", 1)[0]
+    pairs = {}
+    for line in block.splitlines():
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if len(cells) == 2 and re.fullmatch(r"\w+", cells[0]) and "`" in cells[1]:
+            pairs[cells[0]] = set(re.findall(r"`(\w+)`", cells[1]))
+    return pairs
 
 
 def module_name(path, package_dir):
@@ -74,8 +86,9 @@ def unit_of(module, units):
     return best
 
 
-def violations(package_dir, units):
-    """Lines describing every import that breaks the table, every module outside it, and every circle."""
+def violations(package_dir, units, forbidden=None):
+    """Lines describing every import that breaks the table or a forbidden pair, every module outside the
+    table, and every circle."""
     graph = imports(package_dir)
     out = []
     for module, targets in sorted(graph.items()):
@@ -87,6 +100,8 @@ def violations(package_dir, units):
             there = unit_of(target, units)
             if there is None or there[0] == here[0]:
                 continue
+            if there[0] in (forbidden or {}).get(here[0], ()):
+                out.append(f"{module}:{line} imports {target}: forbidden, {here[0]} may not import {there[0]}")
             if there[1] > here[1]:
                 out.append(f"{module}:{line} imports {target}: upward, from floor {here[1]} ({here[0]}) "
                            f"to floor {there[1]} ({there[0]})")
@@ -140,9 +155,34 @@ def test_the_table_names_every_floor():
             assert path.is_dir() or path.with_suffix(".py").exists(), f"{unit}: {prefix} does not exist"
 
 
-def test_no_import_runs_up_or_sideways_and_no_circle():
-    units = layer_table(ARCHITECTURE.read_text(encoding="utf-8"))
-    assert violations(PACKAGE, units) == []
+def test_no_import_runs_up_or_sideways_or_to_a_forbidden_unit_and_no_circle():
+    text = ARCHITECTURE.read_text(encoding="utf-8")
+    units, forbidden = layer_table(text), forbidden_pairs(text)
+    assert forbidden["design"] >= {"kernels", "unrolled"}
+    for unit, others in forbidden.items():
+        assert unit in units and others <= set(units), (unit, others)
+    assert violations(PACKAGE, units, forbidden) == []
+
+
+@pytest.mark.parametrize("planted", [
+    "from nedyn.kernels.runner import map_chunks\n",
+    "def f():\n    from nedyn.unrolled import generated\n",
+])
+def test_a_planted_import_of_kernels_from_design_is_found_with_the_real_tables(tmp_path, planted):
+    """design sits above kernels and unrolled, so only the forbidden pairs catch it."""
+    text = ARCHITECTURE.read_text(encoding="utf-8")
+    units, forbidden = layer_table(text), forbidden_pairs(text)
+    package = tmp_path / "nedyn"
+    for sub in ("kernels", "unrolled", "dynamics", "design"):
+        (package / sub).mkdir(parents=True)
+        (package / sub / "__init__.py").write_text("")
+    (package / "__init__.py").write_text("")
+    (package / "kernels" / "runner.py").write_text("")
+    (package / "design" / "extra.py").write_text(planted)
+    assert not any("design.extra" in line for line in violations(package, units))     # no floor rule breaks
+    found = violations(package, units, forbidden)
+    assert any(line.startswith("nedyn.design.extra:") and "forbidden, design may not import" in line
+               for line in found), found
 
 
 @pytest.mark.parametrize("planted, expected", [
