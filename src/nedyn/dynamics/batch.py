@@ -225,9 +225,13 @@ def _single_path(kernel: Kernel, dispatch: bool) -> Callable[..., Any]:
     if lean is None:
         return _batch_path(kernel, dispatch)
     one = len(kernel.spec.outputs) == 1
+    bare = one and not kernel.spec.flags        # tau, M, qdd, g: one result, no flags (the commonest calls)
+    bare_shapes: dict[int, tuple[int, ...]] = {}    # n -> that result's shape
+    pair = len(kernel.spec.outputs) == 2 and len(kernel.spec.flags) == 1     # joint loads: (tau, wrench), world
     known = kernel._shapes
 
-    # A call with star arguments costs ~0.08 us, so the common case (no flags, one output) has its own.
+    # A call with star arguments costs ~0.08 us and a shape looked up by (n, flags) ~0.05 us, so the common
+    # case (one result, no flags) has its own branch.
     # In each: exact ndarrays (not a subclass such as a masked array, whose mask numba would drop),
     # float64, strides (8,) (one dimension, contiguous) go to the compiled entry itself.  numba's
     # unboxing there checks no more than the item size, so these checks are what make the call safe;
@@ -242,11 +246,20 @@ def _single_path(kernel: Kernel, dispatch: bool) -> Callable[..., Any]:
         if type(q) is _NDARRAY and q.dtype is _F64 and q.strides == _UNIT:
             try:
                 model: Any = robot.compiled.lean
-                sizes = known.get((len(model) - 1, flags)) or shapes(len(model) - 1, flags)
-                outs = _empty(sizes[0]) if one else tuple(map(_empty, sizes))
-                if (lean.entry(model, q, outs) if one and not flags
-                        else lean.entry(model, q, *((outs,) if one else outs), *flags)) == OK:
-                    return outs
+                if bare:
+                    n = len(model) - 1
+                    out = _empty(bare_shapes.get(n) or bare_shapes.setdefault(n, shapes(n)[0]))
+                    if lean.entry(model, q, out) == OK:
+                        return out
+                elif pair:
+                    first, second = known.get((len(model) - 1, flags)) or shapes(len(model) - 1, flags)
+                    out, other = _empty(first), _empty(second)
+                    if lean.entry(model, q, out, other, flags[0]) == OK:
+                        return out, other
+                else:
+                    outs = tuple(map(_empty, known.get((len(model) - 1, flags)) or shapes(len(model) - 1, flags)))
+                    if lean.entry(model, q, *outs, *flags) == OK:
+                        return outs[0] if one else outs
             except (TypeError, AttributeError):
                 pass
         return converted(robot, (q,), flags)
@@ -259,11 +272,20 @@ def _single_path(kernel: Kernel, dispatch: bool) -> Callable[..., Any]:
         if type(q) is type(qd) is _NDARRAY and q.dtype is qd.dtype is _F64 and q.strides == qd.strides == _UNIT:
             try:
                 model: Any = robot.compiled.lean
-                sizes = known.get((len(model) - 1, flags)) or shapes(len(model) - 1, flags)
-                outs = _empty(sizes[0]) if one else tuple(map(_empty, sizes))
-                if (lean.entry(model, q, qd, outs) if one and not flags
-                        else lean.entry(model, q, qd, *((outs,) if one else outs), *flags)) == OK:
-                    return outs
+                if bare:
+                    n = len(model) - 1
+                    out = _empty(bare_shapes.get(n) or bare_shapes.setdefault(n, shapes(n)[0]))
+                    if lean.entry(model, q, qd, out) == OK:
+                        return out
+                elif pair:
+                    first, second = known.get((len(model) - 1, flags)) or shapes(len(model) - 1, flags)
+                    out, other = _empty(first), _empty(second)
+                    if lean.entry(model, q, qd, out, other, flags[0]) == OK:
+                        return out, other
+                else:
+                    outs = tuple(map(_empty, known.get((len(model) - 1, flags)) or shapes(len(model) - 1, flags)))
+                    if lean.entry(model, q, qd, *outs, *flags) == OK:
+                        return outs[0] if one else outs
             except (TypeError, AttributeError):
                 pass
         return converted(robot, (q, qd), flags)
@@ -277,11 +299,20 @@ def _single_path(kernel: Kernel, dispatch: bool) -> Callable[..., Any]:
                 and q.strides == qd.strides == qdd.strides == _UNIT):
             try:
                 model: Any = robot.compiled.lean
-                sizes = known.get((len(model) - 1, flags)) or shapes(len(model) - 1, flags)
-                outs = _empty(sizes[0]) if one else tuple(map(_empty, sizes))
-                if (lean.entry(model, q, qd, qdd, outs) if one and not flags
-                        else lean.entry(model, q, qd, qdd, *((outs,) if one else outs), *flags)) == OK:
-                    return outs
+                if bare:
+                    n = len(model) - 1
+                    out = _empty(bare_shapes.get(n) or bare_shapes.setdefault(n, shapes(n)[0]))
+                    if lean.entry(model, q, qd, qdd, out) == OK:
+                        return out
+                elif pair:
+                    first, second = known.get((len(model) - 1, flags)) or shapes(len(model) - 1, flags)
+                    out, other = _empty(first), _empty(second)
+                    if lean.entry(model, q, qd, qdd, out, other, flags[0]) == OK:
+                        return out, other
+                else:
+                    outs = tuple(map(_empty, known.get((len(model) - 1, flags)) or shapes(len(model) - 1, flags)))
+                    if lean.entry(model, q, qd, qdd, *outs, *flags) == OK:
+                        return outs[0] if one else outs
             except (TypeError, AttributeError):
                 pass
         return converted(robot, (q, qd, qdd), flags)

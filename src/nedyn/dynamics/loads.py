@@ -65,9 +65,10 @@ class JointLoads(WrenchHalves):
 
     def __init__(self, tau: np.ndarray, wrench: np.ndarray, axes: str, robot: Robot | None = None,
                  q: ArrayLike | None = None) -> None:
-        # the fields in one update of the instance's dict: the frozen dataclass's own __init__ sets each
-        # by object.__setattr__, 0.5 us of a 3 us single call
-        self.__dict__.update(tau=tau, wrench=wrench, axes=axes, robot=robot, q=q)
+        # the fields stored in the instance's dict one by one: the frozen dataclass's own __init__ sets each
+        # by object.__setattr__ (0.4 us of a 2.5 us single call), one update() with keywords costs as much
+        fields = self.__dict__
+        fields["tau"], fields["wrench"], fields["axes"], fields["robot"], fields["q"] = tau, wrench, axes, robot, q
 
     def components(self, offset: ArrayLike = 0.0, robot: Robot | None = None,
                    q: ArrayLike | None = None) -> BearingLoads:
