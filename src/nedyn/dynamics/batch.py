@@ -228,10 +228,11 @@ def _single_path(kernel: Kernel, dispatch: bool) -> Callable[..., Any]:
     bare = one and not kernel.spec.flags        # tau, M, qdd, g: one result, no flags (the commonest calls)
     bare_shapes: dict[int, tuple[int, ...]] = {}    # n -> that result's shape
     pair = len(kernel.spec.outputs) == 2 and len(kernel.spec.flags) == 1     # joint loads: (tau, wrench), world
+    # (a branch of fast3 only: no kernel of one or two states has such a pair)
     known = kernel._shapes
 
     # A call with star arguments costs ~0.08 us and a shape looked up by (n, flags) ~0.05 us, so the common
-    # case (one result, no flags) has its own branch.
+    # case (one result, no flags) has its own branch, and so has the joint loads' pair.
     # In each: exact ndarrays (not a subclass such as a masked array, whose mask numba would drop),
     # float64, strides (8,) (one dimension, contiguous) go to the compiled entry itself.  numba's
     # unboxing there checks no more than the item size, so these checks are what make the call safe;
@@ -251,11 +252,6 @@ def _single_path(kernel: Kernel, dispatch: bool) -> Callable[..., Any]:
                     out = _empty(bare_shapes.get(n) or bare_shapes.setdefault(n, shapes(n)[0]))
                     if lean.entry(model, q, out) == OK:
                         return out
-                elif pair:
-                    first, second = known.get((len(model) - 1, flags)) or shapes(len(model) - 1, flags)
-                    out, other = _empty(first), _empty(second)
-                    if lean.entry(model, q, out, other, flags[0]) == OK:
-                        return out, other
                 else:
                     outs = tuple(map(_empty, known.get((len(model) - 1, flags)) or shapes(len(model) - 1, flags)))
                     if lean.entry(model, q, *outs, *flags) == OK:
@@ -277,11 +273,6 @@ def _single_path(kernel: Kernel, dispatch: bool) -> Callable[..., Any]:
                     out = _empty(bare_shapes.get(n) or bare_shapes.setdefault(n, shapes(n)[0]))
                     if lean.entry(model, q, qd, out) == OK:
                         return out
-                elif pair:
-                    first, second = known.get((len(model) - 1, flags)) or shapes(len(model) - 1, flags)
-                    out, other = _empty(first), _empty(second)
-                    if lean.entry(model, q, qd, out, other, flags[0]) == OK:
-                        return out, other
                 else:
                     outs = tuple(map(_empty, known.get((len(model) - 1, flags)) or shapes(len(model) - 1, flags)))
                     if lean.entry(model, q, qd, *outs, *flags) == OK:
