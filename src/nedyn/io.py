@@ -215,7 +215,7 @@ def save_figure(fig: Figure, path: StrPath, force: bool = False, **kwargs: Any) 
     atomic_write(path, buf.getvalue(), force)
 
 
-def file_sha256(path: str | os.PathLike[str]) -> str:
+def file_sha256(path: StrPath) -> str:
     """The SHA-256 of a file's bytes, in hex (read in 1 MiB blocks: inputs of any size), for the reports'
     record of their input files."""
     digest = hashlib.sha256()

@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from nedyn.checks import count as _count
-from nedyn.dynamics.batch import fail
+from nedyn.dynamics.batch import compiled_model, fail
 from nedyn.dynamics.inputs import real_array, states_and_wrenches
 from nedyn.kernels.runner import map_chunks, watched_call
 from nedyn.kernels.worst_loads import QUANTITIES, WORST
@@ -79,7 +79,7 @@ def worst_bearing_loads(robot: Robot, q: ArrayLike, qd: ArrayLike, qdd: ArrayLik
         The kind of failure every batched function names (:func:`nedyn.dynamics.batch.fail`).
     """
     keep = _count(keep, "keep", minimum=1)
-    model = robot.compiled.array
+    model = compiled_model(robot).array     # a ValueError naming robot when it is none
     n = model.shape[0] - 1
     batch, flat, _ = states_and_wrenches((q, qd, qdd), WORST.states, n, None)
     bases, offset = real_array(bases, "bases"), real_array(offset, "offset")
