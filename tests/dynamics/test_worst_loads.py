@@ -96,7 +96,7 @@ def test_bad_arguments_are_named(ur5):
         worst_bearing_loads(robot, q, qd, qdd, bases, np.zeros(5))
     with pytest.raises(ValueError, match="keep: expected a whole number >= 1"):
         worst_bearing_loads(robot, q, qd, qdd, bases, offset, keep=0)
-    with pytest.raises(ValueError, match="robot: expected a nedyn.Robot, got str"):
+    with pytest.raises(ValueError, match=r"robot: expected a nedyn\.Robot, got str"):
         worst_bearing_loads("ur5", q, qd, qdd, bases, offset)
     qdd[2, 1] = np.nan
     with pytest.raises(ValueError, match="qdd"):
